@@ -128,42 +128,78 @@ def render(scene_or_path, backend: str = "warp", device: str | None = None, outp
     ``bucket_size`` pixels, the baseline the paper compares against; default size: the
     largest power of two whose worst bucket fits the same budget) or "none" (the whole
     frame at once).  Every scheduler gives the same image.  ``max_grid``: the largest grid
-    side diced (micropolygons per axis; split.split_and_bound's, default 31)."""
-    from runtime.devices.warp_device import default_device, init
-    from runtime.geometry.convert import GeometryError, to_patches
-    from runtime.geometry.patches import concat
-    from runtime.geometry.split import split_and_bound
-    from runtime.sampling.framebuffer import Framebuffer
-    from runtime.shading.library import ShaderError
-    from runtime.shading.pipeline import pipeline_for
+    side diced (micropolygons per axis; split.split_and_bound's, default 31).
 
-    if backend not in ("warp", "opencl"):
-        raise RenderError(f'unknown backend "{backend}" (expected warp or opencl)')
+    The phases are public for callers that re-run only part of a frame (an interactive
+    session, several devices): :func:`prepare` (parse, convert, compile), :func:`split`,
+    :func:`frame_for` and :func:`render_frame`."""
+    check_options(backend, scheduler, bucket_size)
+    prepared = prepare(scene_or_path, backend, device, progress=progress)
+    dice_list, disp = split(prepared, max_grid=max_grid)
+    frame = frame_for(prepared)
+    return render_frame(frame, dice_list, disp, _displays(prepared.scene, output), scheduler=scheduler,
+                        memory_mb=memory_mb, bucket_size=bucket_size, write=write)
+
+
+BACKENDS = ("warp", "opencl")
+
+
+def check_options(backend: str, scheduler: str = "memory", bucket_size: int | None = None) -> None:
+    """Raise :class:`RenderError` for an unknown backend or scheduler or a bad bucket size."""
+    if backend not in BACKENDS:
+        raise RenderError(f'unknown backend "{backend}" (expected {" or ".join(BACKENDS)})')
     if scheduler not in ("memory", "bucket", "none"):
         raise RenderError(f'unknown scheduler "{scheduler}" (expected memory, bucket or none)')
     if scheduler == "bucket" and bucket_size is not None and int(bucket_size) < 1:
         raise RenderError("the bucket size must be at least 1 pixel")
+
+
+@dataclass
+class Prepared:
+    """A scene made ready to render: its canonical patches and compiled pipelines (per
+    primitive index), the output channels, and the running stage times and counters.
+    Postcondition of :func:`prepare`: every primitive with patches has a pipeline."""
+    scene: Scene
+    patches: object
+    pipelines: dict
+    backend: str
+    device: str
+    channels: list
+    times: dict
+    counters: dict
+    progress: bool = False
+
+
+def prepare(scene_or_path, backend: str = "warp", device: str | None = None,
+            progress: bool = False, output: str | None = None) -> Prepared:
+    """Parse (a path), convert every primitive to patches and compile every object's
+    pipeline (errors surface before any device work).  ``output`` only chooses the AOV
+    channels of the displays (the first display's file name)."""
+    from runtime.devices.warp_device import default_device, init
+    from runtime.geometry.convert import GeometryError, to_patches
+    from runtime.geometry.patches import concat
+    from runtime.shading.library import ShaderError
+    from runtime.shading.pipeline import pipeline_for
+
+    check_options(backend)
     times: dict[str, float] = {}
     t0 = time.perf_counter()
     scene = _load_scene(scene_or_path)
     times["parse"] = time.perf_counter() - t0
     device = device or default_device()
     init()
-    camera = scene.camera
-    displays = _displays(scene, output)
 
     t0 = time.perf_counter()
-    sets, prim_index = [], []
+    sets = []
     for index, prim in enumerate(scene.primitives):
         try:
             sets.append(to_patches(prim, index))
         except GeometryError as error:
             where = f"{prim.span}: " if prim.span is not None else ""
-            warnings.warn(f"{where}{prim.kind}: {error}; primitive skipped", stacklevel=2)
+            warnings.warn(f"{where}{prim.kind}: {error}; primitive skipped", stacklevel=3)
     patches = concat(sets)
     times["convert"] = time.perf_counter() - t0
 
-    # Compile every object's pipeline before any work on the device: errors surface early.
     t0 = time.perf_counter()
     pipelines = {}
     try:
@@ -173,28 +209,57 @@ def render(scene_or_path, backend: str = "warp", device: str | None = None, outp
         raise RenderError(str(error)) from None
     times["compile"] = time.perf_counter() - t0
 
-    channels = _aov_channels(displays, pipelines.values())
+    channels = _aov_channels(_displays(scene, output), pipelines.values())
     counters = {"primitives": len(scene.primitives), "patches": patches.n, "grids": 0,
                 "micropolygons": 0, "shaded_vertices": 0}
-    dice_list = None
-    disp = None
-    if patches.n:
-        t0 = time.perf_counter()
-        rates = np.array([scene.primitives[i].attributes.shading_rate for i in patches.prim], np.float64)
-        disp = np.array([_displacement_bound(scene.primitives[i]) for i in patches.prim], np.float64)
-        margin = max(camera.filter_widths) * 0.5 + 1.0
-        dice_list = split_and_bound(patches, camera, rates, device, displacement_bound=disp,
-                                    margin_pixels=margin, max_grid=max_grid)
-        times["split"] = time.perf_counter() - t0
-    frame = Frame(scene, patches, pipelines, backend, device, channels, times, counters, progress)
+    return Prepared(scene, patches, pipelines, backend, device, channels, times, counters, progress)
+
+
+def split(prepared: Prepared, max_grid: int = 31):
+    """Bound, cull and split the prepared patches for the scene's camera (paper 5.1).
+    Returns ``(dice_list, displacement_bounds)``; both None when there are no patches."""
+    from runtime.geometry.split import split_and_bound
+    patches, scene = prepared.patches, prepared.scene
+    if not patches.n:
+        return None, None
     t0 = time.perf_counter()
+    camera = scene.camera
+    rates = np.array([scene.primitives[i].attributes.shading_rate for i in patches.prim], np.float64)
+    disp = np.array([_displacement_bound(scene.primitives[i]) for i in patches.prim], np.float64)
+    margin = max(camera.filter_widths) * 0.5 + 1.0
+    dice_list = split_and_bound(patches, camera, rates, prepared.device, displacement_bound=disp,
+                                margin_pixels=margin, max_grid=max_grid)
+    prepared.times["split"] = prepared.times.get("split", 0.0) + time.perf_counter() - t0
+    return dice_list, disp
+
+
+def frame_for(prepared: Prepared, device: str | None = None, textures=None) -> "Frame":
+    """The per-frame shared state of the region renderer (textures loaded or, given
+    ``textures``, reused).  ``device`` overrides the prepared device (several devices)."""
     from runtime.textures import atlas_for
-    strings = sorted({s for p in pipelines.values() for s in p.artifact.strings})
-    frame.textures = _texture_source(atlas_for(scene, strings, camera, backend=backend, device=device),
-                                     scene, backend, counters)
+    p = prepared
+    device = device or p.device
+    frame = Frame(p.scene, p.patches, p.pipelines, p.backend, device, p.channels, p.times,
+                  p.counters, p.progress)
+    t0 = time.perf_counter()
+    if textures is None:
+        strings = sorted({s for q in p.pipelines.values() for s in q.artifact.strings})
+        textures = _texture_source(atlas_for(p.scene, strings, p.scene.camera, backend=p.backend,
+                                             device=device), p.scene, p.backend, p.counters)
+    frame.textures = textures
     frame.add_time("textures", t0)
+    return frame
+
+
+def render_frame(frame: "Frame", dice_list, disp, displays, scheduler: str = "memory",
+                 memory_mb: float | None = None, bucket_size: int | None = None,
+                 write: bool = True) -> RenderResult:
+    """Dice, shade, sample and resolve ``dice_list`` with ``scheduler`` and write ``displays``."""
+    from runtime.sampling.framebuffer import Framebuffer
+    check_options(frame.backend, scheduler, bucket_size)
+    camera, times, counters = frame.scene.camera, frame.times, frame.counters
     if scheduler == "none" or dice_list is None or dice_list.count == 0:
-        fb = Framebuffer(camera, channels, device, seed=0)
+        fb = Framebuffer(camera, frame.channels, frame.device, seed=0)
         if dice_list is not None and dice_list.count:
             frame.dice_shade_sample(dice_list, fb)
         t0 = time.perf_counter()
@@ -209,6 +274,7 @@ def render(scene_or_path, backend: str = "warp", device: str | None = None, outp
             raise RenderError(str(error)) from None
     if frame.bar is not None:
         frame.bar.close()
+        frame.bar = None
     cache = counters.pop("_texture_cache", None)
     if cache is not None:
         counters.update({f"texture_{k}": v for k, v in cache.stats.items()})
@@ -222,14 +288,14 @@ def render(scene_or_path, backend: str = "warp", device: str | None = None, outp
             except OutputError as error:
                 raise RenderError(str(error)) from None
         times["output"] = time.perf_counter() - t0
-    info = {"times": times, **counters}
+    info = {"times": dict(times), **counters}
     return RenderResult(images, written, info)
 
 
 def _texture_source(atlas, scene, backend: str, counters: dict):
     """The frame's texture source: the resident atlas when it fits ``Option "limits"
-    "texturememory" [KB]`` (default 8192, as PRMan), else -- on the Warp backend -- a device
-    tile cache of that size over it (paper 5.2: out-of-core textures; results are identical,
+    "texturememory" [KB]`` (default 8192, as PRMan), else a device tile cache of that size
+    over it (Warp and OpenCL) (paper 5.2: out-of-core textures; results are identical,
     misses cost re-runs)."""
     if atlas is None:
         return None
@@ -238,10 +304,6 @@ def _texture_source(atlas, scene, backend: str, counters: dict):
         return atlas
     from runtime.textures.budget import texture_bytes
     if texture_bytes(atlas) <= float(limit) * 1024:
-        return atlas
-    if backend != "warp":
-        warnings.warn(f'Option "limits" "texturememory": the {backend} backend has no texture cache '
-                      f"yet; textures stay resident", stacklevel=3)
         return atlas
     from rslc.backends.texture_cache import TILE, TileCache
     channels = max([e.levels[0].shape[2] for e in atlas.entries.values()], default=1)
