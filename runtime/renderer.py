@@ -294,21 +294,24 @@ def render_frame(frame: "Frame", dice_list, disp, displays, scheduler: str = "me
 
 def _texture_source(atlas, scene, backend: str, counters: dict):
     """The frame's texture source: the resident atlas when it fits ``Option "limits"
-    "texturememory" [KB]`` (default 8192, as PRMan), else a device tile cache of that size
-    over it (Warp and OpenCL) (paper 5.2: out-of-core textures; results are identical,
-    misses cost re-runs)."""
+    "texturememory" [KB]`` (default 8192, as PRMan; its file levels are read then), else a
+    device tile cache of that size over it (Warp and OpenCL) (paper 5.2: out-of-core
+    textures; results are identical, misses cost re-runs).  The cache reads the tiles it
+    needs from the texture files (no whole level is loaded) through a host LRU of
+    ``Option "limits" "integer hosttexturememory" [KB]`` (default 65536)."""
     if atlas is None:
         return None
-    limit = (scene.limits or {}).get("texturememory")
-    if limit is None:
+    limits = scene.limits or {}
+    limit = limits.get("texturememory")
+    if limit is None or atlas.resident_bytes() <= float(limit) * 1024:
+        atlas.materialize()
         return atlas
-    from runtime.textures.budget import texture_bytes
-    if texture_bytes(atlas) <= float(limit) * 1024:
-        return atlas
-    from rslc.backends.texture_cache import TILE, TileCache
+    from rslc.backends.texture_cache import HOST_BYTES, TILE, TileCache
     channels = max([e.levels[0].shape[2] for e in atlas.entries.values()], default=1)
     tile_bytes = TILE * TILE * channels * 4
-    cache = TileCache(atlas, max(1, int(float(limit) * 1024) // tile_bytes))
+    host = limits.get("hosttexturememory")
+    host_bytes = HOST_BYTES if host is None else int(float(host) * 1024)
+    cache = TileCache(atlas, max(1, int(float(limit) * 1024) // tile_bytes), host_bytes=host_bytes)
     counters["_texture_cache"] = cache
     return cache
 

@@ -8,8 +8,12 @@ manager loads the requested tiles, updates the table and the shading is resumed.
 records no request (:func:`shade_with_cache`, used by ``warp/device.run``).
 
 A :class:`TileCache` wraps a :class:`~rslc.backends.texture_source.TextureAtlas` (the host-side
-store: its in-memory levels play the role of the tiled files) and is passed as ``textures=``
-instead of the atlas.  Its :meth:`TileCache.buffers` are the same three kernel buffers
+store) and is passed as ``textures=`` instead of the atlas.  An atlas level is an array in
+memory or a :class:`~rslc.backends.texture_source.FileLevel` (a MIP level of a texture file,
+known from its header): :meth:`TileCache.tile_data` then reads just the file tiles (``.tx``:
+64 x 64; scanline files: bands of rows) that cover the requested cache tile, through a
+bounded host-side LRU of decoded file tiles (``host_bytes``; ``stats["host_tile_reads"]``,
+``["host_cache_hits"]``), so a render reads only the tiles its lookups miss.  Its :meth:`TileCache.buffers` are the same three kernel buffers
 (``tokens``, ``header``, ``texels``, texture_source's layout) with these changes:
 
 * A tiled level's row (texel offset, width, height) has a *negative* offset ``-(pt + 1)``:
@@ -44,13 +48,14 @@ from collections import OrderedDict
 
 import numpy as np
 
-from .texture_source import (ENTRY_STRIDE, HEADER_BASE, LEVEL_STRIDE, MATRIX_FLOATS, TextureAtlas,
+from .texture_source import (ENTRY_STRIDE, HEADER_BASE, LEVEL_STRIDE, MATRIX_FLOATS, FileLevel, TextureAtlas,
                              TextureError)
 
 TILE = 16
 BLOCK_TILE, BLOCK_POOL_BASE, BLOCK_STRIDE, BLOCK_COUNT, BLOCK_CAPACITY, BLOCK_POOL = range(6)
 BLOCK_FIELDS = 6
 MAX_PASSES = 64
+HOST_BYTES = 64 << 20     # default bound of the host-side LRU of decoded file tiles
 
 
 class TileCache:
@@ -58,24 +63,33 @@ class TileCache:
 
     Post: ``stats`` counts ``fetches`` (tiles uploaded), ``evictions``, ``passes`` (kernel
     launch sequences), ``reruns`` (passes after the first of a batch), ``requests`` (distinct
-    missing tiles reported), ``batches``, ``splits`` and ``fallbacks``."""
+    missing tiles reported), ``batches``, ``splits`` and ``fallbacks``; for levels read from
+    files (:class:`~rslc.backends.texture_source.FileLevel`), ``host_tile_reads`` (file tiles
+    decoded), ``host_cache_hits`` (file tiles found in the host LRU) and ``host_evictions``.
 
-    def __init__(self, atlas: TextureAtlas, pool_tiles: int, tile: int = TILE, request_capacity: int | None = None):
+    ``host_bytes`` bounds the host-side LRU of decoded file tiles (at least one is kept)."""
+
+    def __init__(self, atlas: TextureAtlas, pool_tiles: int, tile: int = TILE, request_capacity: int | None = None,
+                 host_bytes: int = HOST_BYTES):
         if not isinstance(atlas, TextureAtlas):
             raise TypeError(f"TileCache wraps a TextureAtlas, got {type(atlas).__name__}")
         if int(pool_tiles) < 1 or int(tile) < 1:
             raise TextureError(f"texture cache: pool_tiles and tile must be >= 1, got {pool_tiles}, {tile}")
         self.atlas, self.pool_tiles, self.tile = atlas, int(pool_tiles), int(tile)
         self.capacity = int(request_capacity) if request_capacity else max(64, 4 * self.pool_tiles)
-        self.stats = dict(fetches=0, evictions=0, passes=0, reruns=0, requests=0, batches=0, splits=0, fallbacks=0)
-        self._packed = None        # the atlas packing the mirrors below were built from
+        self.stats = dict(fetches=0, evictions=0, passes=0, reruns=0, requests=0, batches=0, splits=0, fallbacks=0,
+                          host_tile_reads=0, host_cache_hits=0, host_evictions=0)
+        self.host_bytes = max(0, int(host_bytes))
+        self._host: OrderedDict[tuple, np.ndarray] = OrderedDict()   # FileLevel.key -> decoded file tile
+        self._host_used = 0
+        self._packed = None        # the atlas layout the mirrors below were built from
         self._device = {}          # device name -> (header, texels) Warp arrays (persistent pool)
 
     # -- layout
     def _layout(self) -> None:
         """(Re)build the host header/texels mirrors when the atlas changed (empties the pool)."""
-        packed = self.atlas.pack()
-        if packed is self._packed:   # the atlas repacks (a new object) whenever it changes
+        packed = self.atlas.layout()   # shapes and matrices only: no level is read
+        if packed is self._packed:   # the atlas re-lays out (a new object) whenever it changes
             return
         header = packed.header.astype(np.int64).tolist()
         entries = list(self.atlas.entries.values())
@@ -126,12 +140,50 @@ class TileCache:
         return self.atlas.token_table(strings), self.header, self.texels
 
     def tile_data(self, entry: int, level: int, tx: int, ty: int) -> np.ndarray:
-        """The (tile, tile, channels) texels of one tile (zero past the level's edge)."""
+        """The (tile, tile, channels) texels of one tile (zero past the level's edge; no
+        overlap border: tile (tx, ty) is texels [tx*tile, (tx+1)*tile) x [ty*tile, ...)).
+        A file level is read file tile by file tile through the host LRU (:meth:`_file_block`)."""
         data = list(self.atlas.entries.values())[entry].levels[level]
-        part = data[ty * self.tile:(ty + 1) * self.tile, tx * self.tile:(tx + 1) * self.tile]
         out = np.zeros((self.tile, self.tile, data.shape[2]), np.float32)
-        out[:part.shape[0], :part.shape[1]] = part
+        if not isinstance(data, FileLevel):
+            part = data[ty * self.tile:(ty + 1) * self.tile, tx * self.tile:(tx + 1) * self.tile]
+            out[:part.shape[0], :part.shape[1]] = part
+            return out
+        h, w, _ = data.shape
+        x0, y0 = tx * self.tile, ty * self.tile
+        x1, y1 = min(w, x0 + self.tile), min(h, y0 + self.tile)
+        fw, fh = data.tile
+        for fy in range(y0 // fh, (y1 - 1) // fh + 1):
+            for fx in range(x0 // fw, (x1 - 1) // fw + 1):
+                block = self._file_block(data, fx, fy)
+                bx, by = fx * fw, fy * fh                      # the block's first texel
+                sx0, sy0 = max(x0, bx), max(y0, by)
+                sx1, sy1 = min(x1, bx + block.shape[1]), min(y1, by + block.shape[0])
+                out[sy0 - y0:sy1 - y0, sx0 - x0:sx1 - x0] = block[sy0 - by:sy1 - by, sx0 - bx:sx1 - bx]
         return out
+
+    def _file_block(self, level: FileLevel, fx: int, fy: int) -> np.ndarray:
+        """File tile (fx, fy) of ``level``, decoded, through the bounded host LRU (paper 5.2:
+        the CPU-side cache manager reads the required tiles from the disk)."""
+        key = level.key(fx, fy)
+        block = self._host.get(key)
+        if block is not None:
+            self._host.move_to_end(key)
+            self.stats["host_cache_hits"] += 1
+            return block
+        block = level.block(fx, fy)
+        self.stats["host_tile_reads"] += 1
+        if not np.all(np.isfinite(block)):
+            warnings.warn(f"{level.path}: level {level.miplevel} tile ({fx}, {fy}) has NaN or infinite texels; "
+                          f"read as 0", RuntimeWarning, stacklevel=3)
+            block = np.nan_to_num(block, nan=0.0, posinf=0.0, neginf=0.0)
+        self._host[key] = block
+        self._host_used += block.nbytes
+        while self._host_used > self.host_bytes and len(self._host) > 1:
+            _, old = self._host.popitem(last=False)
+            self._host_used -= old.nbytes
+            self.stats["host_evictions"] += 1
+        return block
 
     # -- the manager
     def working_set_ok(self, working: set) -> bool:

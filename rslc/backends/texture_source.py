@@ -23,6 +23,12 @@ arrays indexed by these tokens and sent to the GPU prior to shading"):
 
 With no atlas, :func:`empty_buffers` gives one-element buffers (every lookup returns fill).
 
+A level is a float32 array or a :class:`FileLevel` (a MIP level of a texture file, known from
+its header: the runtime's loader adds tiled .tx files and shadow files so).  :meth:`TextureAtlas.pack`
+reads file levels whole (the resident path; :meth:`TextureAtlas.materialize` does it once);
+:meth:`TextureAtlas.layout` and :meth:`TextureAtlas.resident_bytes` need only the shapes, so
+the tile cache pages a file-backed atlas without reading a level whole.
+
 Lookups (identical in ``reference/textures.py`` (float64), ``opencl/cl/texture.cl`` and
 ``warp/texturelib.py`` (float32); ``floor``/``atan2``/``log2`` as in C):
 
@@ -180,13 +186,120 @@ def mip_chain(image: np.ndarray, mipmap: bool = True) -> list[np.ndarray]:
     return levels
 
 
+# ---------------------------------------------------------------------------------- file levels
+
+class FileLevel:
+    """One MIP level of an image file, read on demand (paper 5.2: the cache manager "reads the
+    required tiles from the disk").  ``shape`` is (h, w, channels) of channels
+    [chbegin, chbegin + channels) of (subimage, miplevel) of ``path``; ``tile`` the file's
+    (tile width, tile height), or (w, ROWS) for a scanline file (a band of rows is its unit).
+
+    :meth:`block` reads one file tile (OpenImageIO ``ImageInput.read_tiles``, or
+    ``read_scanlines`` of a band), float32, clipped at the level's edge; ``np.asarray(level)``
+    the whole level (``whole()`` when the loader gives one: its cached read, else the file).
+    Texel values are the file's float texels, as a whole-image read gives them."""
+
+    ROWS = 64
+
+    def __init__(self, path: str, subimage: int, miplevel: int, shape, tile=(0, 0), chbegin: int = 0, whole=None,
+                 stamp=None):
+        self.path, self.subimage, self.miplevel = str(path), int(subimage), int(miplevel)
+        self.stamp = stamp      # (mtime_ns, size) of the file the shape was read from, or None
+        self.shape = tuple(int(x) for x in shape)
+        h, w, _ = self.shape
+        tw, th = (int(tile[0]), int(tile[1])) if tile and tile[0] > 0 and tile[1] > 0 else (0, 0)
+        self.tiled = tw > 0
+        self.tile = (tw, th) if self.tiled else (w, min(h, self.ROWS))
+        self.chbegin = int(chbegin)
+        self.whole = whole
+        self.ndim, self.dtype = 3, np.dtype(np.float32)
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.shape))
+
+    def key(self, fx: int, fy: int) -> tuple:
+        return (self.path, self.subimage, self.miplevel, self.chbegin, self.shape[2], fx, fy)
+
+    def block(self, fx: int, fy: int) -> np.ndarray:
+        """File tile (fx, fy): texels [fx*tw, min(w, (fx+1)*tw)) x [fy*th, ...) as (rows, cols, c)."""
+        h, w, c = self.shape
+        tw, th = self.tile
+        x0, y0 = fx * tw, fy * th
+        x1, y1 = min(w, x0 + tw), min(h, y0 + th)
+        image = _reader(self.path, self.stamp)
+        if self.tiled:
+            data = image.read_tiles(self.subimage, self.miplevel, x0, x1, y0, y1, 0, 1,
+                                    self.chbegin, self.chbegin + c, "float")
+        else:
+            data = image.read_scanlines(self.subimage, self.miplevel, y0, y1, 0, self.chbegin, self.chbegin + c, "float")
+        if data is None:
+            raise TextureError(f"{self.path}: cannot read level {self.miplevel} tile ({fx}, {fy}): {image.geterror()}")
+        data = np.asarray(data, dtype=np.float32).reshape(y1 - y0, -1, c)
+        return np.ascontiguousarray(data[:, :x1 - x0] if self.tiled else data[:, x0:x1])
+
+    def __array__(self, dtype=None, copy=None):
+        if self.whole is not None:
+            data = np.asarray(self.whole(), dtype=np.float32)
+        else:
+            image = _reader(self.path, self.stamp)
+            data = image.read_image(self.subimage, self.miplevel, self.chbegin, self.chbegin + self.shape[2], "float")
+            if data is None:
+                raise TextureError(f"{self.path}: cannot read level {self.miplevel}: {image.geterror()}")
+        data = np.asarray(data, dtype=np.float32).reshape(self.shape)
+        return data if dtype is None else data.astype(dtype)
+
+    def __repr__(self) -> str:
+        return f"FileLevel({self.path!r}, level {self.miplevel}, {self.shape}, tile {self.tile})"
+
+
+_READERS: dict = {}     # path -> ((mtime_ns, size), open ImageInput); least recently used closed first
+MAX_OPEN_FILES = 16
+
+
+def _reader(path: str, stamp=None):
+    """An open ImageInput of ``path`` (reopened when the file changed; a file that no longer
+    matches ``stamp``, the header the level's shape came from, is a TextureError)."""
+    import os
+
+    import OpenImageIO as oiio
+    try:
+        st = os.stat(path)
+    except OSError as error:
+        raise TextureError(f"{path}: {error.strerror or error}") from None
+    now = (st.st_mtime_ns, st.st_size)
+    if stamp is not None and tuple(stamp) != now:
+        raise TextureError(f"{path}: the texture file changed on disk during the render")
+    held = _READERS.pop(path, None)
+    image = None
+    if held is not None:
+        if held[0] == now:
+            image = held[1]
+        else:
+            held[1].close()
+    if image is None:
+        image = oiio.ImageInput.open(path)
+        if image is None:
+            raise TextureError(f"{path}: cannot open the texture file: {oiio.geterror()}")
+        while len(_READERS) >= MAX_OPEN_FILES:
+            _READERS.pop(next(iter(_READERS)))[1].close()
+    _READERS[path] = (now, image)
+    return image
+
+
+def close_files() -> None:
+    """Close the open texture files (a file rewritten on disk is reopened on next use)."""
+    while _READERS:
+        _READERS.popitem()[1][1].close()
+
+
 # ---------------------------------------------------------------------------------- the atlas
 
 @dataclass
 class Entry:
     name: str
     kind: str
-    levels: list            # float32 (h, w, c) arrays
+    levels: list            # float32 (h, w, c) arrays, or FileLevels (read on demand)
     swrap: str
     twrap: str
     world_to_ndc: np.ndarray | None = None
@@ -232,6 +345,7 @@ class TextureAtlas:
         self.entries: dict[str, Entry] = {}
         self.camera_to_world = np.eye(4) if camera_to_world is None else _matrix(camera_to_world, "camera_to_world", "")
         self._packed: Packed | None = None
+        self._layout: Packed | None = None
 
     # -- filling
     def add_texture(self, name: str, image, swrap: str = "periodic", twrap: str | None = None,
@@ -285,7 +399,7 @@ class TextureAtlas:
         m = _matrix(camera_to_world, "camera_to_world", "")
         if not np.array_equal(m, self.camera_to_world):
             self.camera_to_world = m
-            self._packed = None
+            self.changed()
 
     def _name(self, name) -> str:
         if not isinstance(name, str) or not name:
@@ -297,10 +411,36 @@ class TextureAtlas:
             raise TextureError("texture data must be finite (NaN or Inf texels)")
         return [np.ascontiguousarray(level, dtype=np.float32) for level in mip_chain(image, mipmap)]
 
+    def add_file_map(self, name: str, kind: str, levels: list, swrap: str = "periodic", twrap: str | None = None,
+                     world_to_ndc=None, world_to_camera=None) -> None:
+        """A map whose levels are :class:`FileLevel` s (read on demand; the tile cache reads
+        single tiles): ``kind`` texture, environment (lat-long) or shadow (one level of one
+        channel, with its matrices).  Pre: the levels follow :func:`mip_chain`'s sizes."""
+        twrap = swrap if twrap is None else twrap
+        if kind not in KINDS or not levels:
+            raise TextureError(f"file map '{name}': kind {kind!r} with {len(levels)} levels")
+        for wrap in (swrap, twrap):
+            if wrap not in WRAPS:
+                raise TextureError(f"texture '{name}': wrap mode {wrap!r} is not one of {', '.join(WRAPS)}")
+        if kind == "shadow":
+            if len(levels) != 1 or levels[0].shape[2] != 1:
+                raise TextureError(f"shadow map '{name}': one level of one channel, got {len(levels)} levels")
+            self._add(Entry(self._name(name), kind, list(levels), "black", "black",
+                            _matrix(world_to_ndc, "world_to_ndc", name), _matrix(world_to_camera, "world_to_camera", name)))
+            return
+        if kind == "environment":
+            swrap, twrap = "periodic", "clamp"
+        self._add(Entry(self._name(name), kind, list(levels), swrap, twrap))
+
+    def changed(self) -> None:
+        """Forget the packing (call after editing an entry's levels in place)."""
+        self._packed = None
+        self._layout = None
+
     def _add(self, entry: Entry) -> None:
         self.entries.pop(entry.name, None)
         self.entries[entry.name] = entry
-        self._packed = None
+        self.changed()
 
     # -- queries
     def __contains__(self, name) -> bool:
@@ -314,15 +454,14 @@ class TextureAtlas:
         return next((k for k, key in enumerate(self.entries) if key == name), -1)
 
     def info(self, name: str, field: str):
-        """textureinfo() data (PRMan names): resolution, type, channels, viewingmatrix and
-        projectionmatrix (shadow maps: world to light camera / NDC); None when unknown."""
+        """textureinfo() data (PRMan names): resolution, type ("texture", "environment" or
+        "shadow"), channels, exists, viewingmatrix and projectionmatrix (shadow maps: world to
+        light camera / NDC); None when unknown (runtime.textures.info answers the same from files)."""
         e = self.entries.get(name)
         if e is None:
             return None
         h, w, c = e.levels[0].shape
-        kind = {"environment": "cube" if e.fov else "latlong"}.get(e.kind, e.kind)
-        values = {"resolution": (float(w), float(h)), "type": kind,
-                  "channels": float(c)}
+        values = {"resolution": (float(w), float(h)), "type": e.kind, "channels": float(c), "exists": 1.0}
         if e.kind == "shadow":
             values["viewingmatrix"] = tuple(float(x) for x in e.world_to_camera.reshape(-1))
             values["projectionmatrix"] = tuple(float(x) for x in e.world_to_ndc.reshape(-1))
@@ -332,7 +471,7 @@ class TextureAtlas:
         """The textureinfo answers for ``PassContext.queries["textureinfo"]`` ("name:field")."""
         out = {}
         for name in self.entries:
-            for field in ("resolution", "type", "channels", "viewingmatrix", "projectionmatrix"):
+            for field in ("resolution", "type", "channels", "exists", "viewingmatrix", "projectionmatrix"):
                 value = self.info(name, field)
                 if value is not None:
                     out[f"{name}:{field}"] = value
@@ -345,7 +484,28 @@ class TextureAtlas:
             self._packed = self._pack()
         return self._packed
 
-    def _pack(self) -> Packed:
+    def layout(self) -> Packed:
+        """The header and the shadow matrices only (``texels`` holds just the matrices), from
+        the levels' shapes: no pixel is read (the tile cache's layout over file levels).  The
+        level rows' texel offsets are 0 (the cache replaces every one by its page table), so
+        an atlas past int32 texel offsets can still be paged."""
+        if self._layout is None:
+            self._layout = self._pack(texels=False)
+        return self._layout
+
+    def resident_bytes(self) -> int:
+        """Bytes of :meth:`pack`'s buffers, from the shapes (no pixel is read)."""
+        floats = sum(int(np.prod(level.shape)) for e in self.entries.values() for level in e.levels)
+        layout = self.layout()
+        return int(layout.header.nbytes + 4 * (layout.texels.size + floats))
+
+    def materialize(self) -> None:
+        """Read every :class:`FileLevel` into memory (the resident path for small scenes)."""
+        for e in self.entries.values():
+            if any(isinstance(level, FileLevel) for level in e.levels):
+                e.levels = [np.ascontiguousarray(np.asarray(level), dtype=np.float32) for level in e.levels]
+
+    def _pack(self, texels: bool = True) -> Packed:
         entries = list(self.entries.values())
         shadows = [e for e in entries if e.kind == "shadow"]
         header = [len(entries)] + [0] * (ENTRY_STRIDE * len(entries))
@@ -365,11 +525,12 @@ class TextureAtlas:
                                                 WRAPS[e.twrap], matrices, len(header),
                                                 int(round(e.fov * CUBE_FOV_SCALE))]
             for level in e.levels:
-                h, w, _ = level.shape
-                header += [cursor, w, h]
-                chunks.append(level.reshape(-1))
-                cursor += level.size
-        if cursor >= 2 ** 31:
+                h, w, c = level.shape
+                header += [cursor if texels else 0, w, h]   # layout: the tile cache pages every level
+                if texels:
+                    chunks.append(np.asarray(level, dtype=np.float32).reshape(-1))
+                cursor += h * w * c
+        if cursor >= 2 ** 31 and texels:
             raise TextureError(f"the atlas holds {cursor} floats, more than int32 offsets address")
         texels = np.concatenate([np.asarray(c, dtype=np.float32) for c in chunks]) if chunks else np.zeros(1, np.float32)
         return Packed(np.asarray(header, dtype=np.int32), np.ascontiguousarray(texels, dtype=np.float32))
@@ -395,8 +556,8 @@ def buffers_for(textures: TextureAtlas | None, strings) -> tuple[np.ndarray, np.
     if textures is None:
         return empty_buffers()
     if type(textures).__name__ == "TileCache":   # texture_cache.TileCache: pages through its own buffers
-        raise TypeError("the texture tile cache (TileCache) is implemented by the Warp backend only; "
-                        "pass its .atlas here for the fully resident lookups")
+        raise TypeError("the texture tile cache (TileCache) is paged by the Warp and OpenCL device runners "
+                        "(their run(textures=cache)); pass its .atlas here for the fully resident lookups")
     if not isinstance(textures, TextureAtlas):
         raise TypeError(f"textures must be a TextureAtlas or None, got {type(textures).__name__}")
     return textures.buffers(strings)

@@ -3,6 +3,11 @@ rayinfo) to constants from ``ctx.queries`` (kind -> {name: value}), as the runti
 for an object; a name it does not know gives found = 0 and leaves the variable unchanged
 (RISpec 15.8).  Kernel backends need every ``message`` resolved; the reference interpreter can
 also answer them at run time, so the pass does nothing when ``ctx.queries`` is None.
+
+A name may be a constant or an instance parameter of the entry function that
+``ctx.specialization`` fixes (this pass runs before ``specialize``; ``textureinfo(texname,
+...)`` names its map by a parameter).  ``ctx.queries[kind]`` needs only ``get(key)`` (the
+runtime's textureinfo table reads file headers on demand).
 """
 
 from __future__ import annotations
@@ -25,11 +30,12 @@ class ResolveQueries:
         changed = False
         for fn in module.functions.values():
             uses = None
+            params = _specialized(module, fn, ctx) if fn.name == module.entry else {}
             for op in [o for o in fn.walk() if o.name == "message"]:
                 if uses is None:
                     uses = UseMap(fn)
                 kind = op.attrs.get("kind")
-                names = [_const(module, v) for v in op.operands[:-1]]
+                names = [_const(module, v, params) for v in op.operands[:-1]]
                 if None in names:
                     continue
                 table = queries.get(kind, {})
@@ -67,8 +73,21 @@ class ResolveQueries:
         block.ops.remove(op)
 
 
-def _const(module: Module, v):
+def _specialized(module: Module, fn, ctx) -> dict:
+    """id(entry argument) -> the string value ``ctx.specialization`` gives its parameter."""
+    spec = getattr(ctx, "specialization", None) or {}
+    out = {}
+    for param, arg in zip(getattr(fn, "params", ()), getattr(fn, "args", ())):
+        value = spec.get(param.name)
+        if getattr(param, "role", None) == "param" and isinstance(value, str):
+            out[id(arg)] = value
+    return out
+
+
+def _const(module: Module, v, params=None):
     d = v.defining_op
+    if d is None and params and id(v) in params:
+        return params[id(v)]
     if d is None or d.name != "const":
         return None
     value = d.attrs.get("value")

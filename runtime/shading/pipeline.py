@@ -115,7 +115,7 @@ def pipeline_for(prim, scene, backend: str) -> CompiledPipeline:
     key = (backend, scheme, tuple((r, loaded[r].path, tuple(sorted(strings[r].items()))) for r in ROLES if r in loaded),
            tuple((s.path, tuple(sorted(ls.items()))) for s, ls in zip(light_loaded, light_strings)))
     cached = _PIPELINES.get(key)
-    if cached is not None:
+    if cached is not None and still_valid(scene, cached.stats.get("textureinfo")):
         return cached
     instances = {role: ComposeInstance(loaded[role].module, dict(strings[role])) for role in loaded}
     light_instances = [ComposeInstance(s.module, dict(ls), handle=str(k))
@@ -127,7 +127,8 @@ def pipeline_for(prim, scene, backend: str) -> CompiledPipeline:
         specialization.update({f"{role}:{k}": v for k, v in values.items()})
     for k, values in enumerate(light_strings):
         specialization.update({f"light{k}:{name}": v for name, v in values.items()})
-    ctx = PassContext(specialization=specialization, queries=_queries(scene, prim))
+    queries = _queries(scene, prim)
+    ctx = PassContext(specialization=specialization, queries=queries)
     try:
         art = build_artifact(module, backend, ctx, derivatives=scheme)
     except ShaderError:
@@ -136,15 +137,26 @@ def pipeline_for(prim, scene, backend: str) -> CompiledPipeline:
         names = ", ".join(f"{r} {loaded[r].name}" for r in loaded)
         raise ShaderError(f"cannot compile the shading pipeline ({names}) for {backend}: {error}") from None
     compiled = CompiledPipeline(key, art, tuple(loaded), len(lights))
+    compiled.stats["textureinfo"] = dict(queries["textureinfo"].asked)   # the answers folded in
     _PIPELINES[key] = compiled
     return compiled
+
+
+def still_valid(scene, asked) -> bool:
+    """Whether a cached pipeline's folded textureinfo answers still hold (files unchanged)."""
+    from runtime.textures.info import still_valid as unchanged
+    return unchanged(scene, asked or {})
 
 
 def _queries(scene, prim) -> dict:
     """Answers for attribute()/option()/rendererinfo() the passes may fold at compile time.
 
     Only values that are the same for every object sharing the kernel may be folded; the
-    per-object ones (identifier:name, user attributes) are left to run time (empty here)."""
+    per-object ones (identifier:name, user attributes) are left to run time (empty here).
+    textureinfo() is answered from the scene's texture files (:mod:`runtime.textures.info`);
+    its answers are kept with the compiled pipeline and re-checked on reuse."""
+    from runtime.textures.info import TextureInfo
     cam = scene.camera
     return {"attribute": {}, "rendererinfo": {"renderer": "RenderAnts", "version": (0.0, 1.0, 0.0, 0.0)},
-            "option": {"Format": (float(cam.xres), float(cam.yres), float(cam.pixel_aspect))}}
+            "option": {"Format": (float(cam.xres), float(cam.yres), float(cam.pixel_aspect))},
+            "textureinfo": TextureInfo(scene)}

@@ -6,7 +6,7 @@ the kernels take as ``textures=``; see :mod:`runtime.textures.loader`;
 scheduler's memory budget.  Names are imported
 lazily so ``python -m runtime.textures.txmake`` runs its module once."""
 
-_NAMES = {"atlas_for": "loader", "read_image": "loader", "write_shadow_map": "loader",
+_NAMES = {"atlas_for": "loader", "read_image": "loader", "read_header": "loader", "TextureInfo": "info", "write_shadow_map": "loader",
           "write_cube_environment": "loader", "render_shadow_map": "shadows", "make_texture": "txmake",
           "texture_bytes": "budget", "texture_reservation": "budget"}
 __all__ = sorted(_NAMES)

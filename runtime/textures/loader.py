@@ -15,8 +15,9 @@ A string names a map when it is (in this order)
 2. an image file in the "texture" searchpath (default: the RIB's directory, then the cwd),
    its kind from its "textureformat" ("LatLong Environment": environment, "CubeFace
    Environment": a cube file, "Shadow": shadow, else texture) and its wraps from "wrapmodes" (default periodic);
-3. a light's "shadowname" that neither of the above provides: an automatic shadow pass
-   (:func:`shadows.render_shadow_map`) renders it, in memory.
+3. a light's "shadowname" (or a shadowpoint light's face map, sfpx ... sfnz) that neither of
+   the above provides: an automatic shadow pass (:func:`shadows.render_shadow_map`; six
+   90-degree cube-face passes for a point light) renders it, in memory.
 
 A cube file (:func:`write_cube_environment`) is one image of 3 x 2 faces of N x N texels,
 ``px nx py`` over ``ny pz nz``, "textureformat" "CubeFace Environment" and a float "fov"
@@ -27,6 +28,14 @@ shadow names are considered (string tables also hold space and shader names).  A
 is missing or unreadable gives one warning naming it, and its lookups return the fill.
 Files are read once per process, cached by (path, mtime, size); all MIP levels of a tiled
 file are used as they are, else the atlas builds the chain.
+
+Streaming (paper 5.2).  A file whose own MIP chain the atlas uses (a txmake'd .tx) and a
+shadow file are added from their header only (:func:`read_header`: shapes, tiling, metadata)
+as :class:`~rslc.backends.texture_source.FileLevel` s: no pixel is read until the renderer
+either materializes the atlas (it fits ``texturememory``: each level read whole, through
+:func:`read_image`'s cache) or puts the tile cache in front of it (only the tiles a lookup
+misses are read, by ``ImageInput.read_tiles``).  Other maps (an atlas-built chain, cube files)
+are read into memory as before.
 """
 
 from __future__ import annotations
@@ -101,12 +110,60 @@ def read_image(path: str) -> _Image:
     return result
 
 
+class _Header:
+    """One file's spec as read without its pixels: per MIP level (h, w, c) and (tile width,
+    tile height) (0, 0 untiled), and the metadata read_image gives."""
+
+    def __init__(self, path, shapes, tiles, meta, stamp=None):
+        self.path, self.shapes, self.tiles, self.meta, self.stamp = path, shapes, tiles, meta, stamp
+
+
+_HEADERS: dict = {}         # (path, mtime_ns, size) -> _Header
+
+
+def read_header(path: str) -> _Header:
+    """The MIP level shapes, tilings and metadata of ``path`` (OpenImageIO ImageInput specs:
+    no pixel is read); cached per (path, mtime, size).  Raises LoadError."""
+    import OpenImageIO as oiio
+    try:
+        st = os.stat(path)
+    except OSError as error:
+        raise LoadError(f"{path}: {error.strerror or error}") from None
+    key = (os.path.abspath(path), st.st_mtime_ns, st.st_size)
+    if key in _HEADERS:
+        return _HEADERS[key]
+    image = oiio.ImageInput.open(path)
+    if image is None:
+        raise LoadError(f"{path}: cannot read the image: {_first_line(oiio.geterror())}")
+    try:
+        shapes, tiles, meta, level = [], [], {}, 0
+        while image.seek_subimage(0, level):
+            spec = image.spec()
+            if level == 0:
+                for name in ("textureformat", "wrapmodes", "worldtocamera", "worldtoNDC", "worldtoscreen", "fov"):
+                    value = spec.getattribute(name)
+                    if value is not None:
+                        meta[name] = value
+                meta["channelnames"] = tuple(spec.channelnames)
+            shapes.append((spec.height, spec.width, spec.nchannels))
+            tiles.append((spec.tile_width, spec.tile_height) if spec.tile_width > 0 and spec.tile_height > 0 else (0, 0))
+            level += 1
+    finally:
+        image.close()
+    if not shapes:
+        raise LoadError(f"{path}: the file holds no image")
+    result = _Header(os.path.abspath(path), shapes, tiles, meta, (st.st_mtime_ns, st.st_size))
+    _HEADERS[key] = result
+    return result
+
+
 def _halving(levels) -> bool:
     """Whether ``levels`` follow the atlas' chain: each max(1, size // 2), down to 1x1."""
-    for a, b in zip(levels, levels[1:]):
-        if b.shape != (max(1, a.shape[0] // 2), max(1, a.shape[1] // 2), a.shape[2]):
+    shapes = [tuple(getattr(a, "shape", a)) for a in levels]
+    for a, b in zip(shapes, shapes[1:]):
+        if b != (max(1, a[0] // 2), max(1, a[1] // 2), a[2]):
             return False
-    return len(levels) == 1 or levels[-1].shape[:2] == (1, 1)
+    return len(shapes) == 1 or shapes[-1][:2] == (1, 1)
 
 
 def _first_line(message) -> str:
@@ -118,7 +175,8 @@ def write_shadow_map(path: str, depth, world_to_ndc, world_to_camera) -> None:
     """Write a depth map (float, one "z" channel) with its matrices (module doc, rule 1) as
     OpenEXR, whatever the extension (TIFF drops "textureformat" and "worldtoNDC")."""
     import OpenImageIO as oiio
-    d = np.ascontiguousarray(np.asarray(depth, dtype=np.float32))
+    d = np.asarray(depth, dtype=np.float32)
+    d = np.ascontiguousarray(d[:, :, None] if d.ndim == 2 else d)   # OIIO 3.2 misreads a 2-D array
     spec = oiio.ImageSpec(d.shape[1], d.shape[0], 1, "float")
     spec.channelnames = ("z",)
     spec.attribute("textureformat", "Shadow")
@@ -226,16 +284,21 @@ def _jobs(scene) -> dict:
     return out
 
 
+SHADOW_PARAMS = ("shadowname", "sfpx", "sfnx", "sfpy", "sfny", "sfpz", "sfnz")   # shadowpoint's six faces
+
+
 def _shadow_lights(scene) -> dict:
-    """shadowname -> the first light that names it."""
+    """shadow map name (a "shadowname", or a shadowpoint face sfpx ... sfnz) -> the first light
+    that names it."""
     out = {}
     lights = list(scene.lights) + [light for prim in scene.primitives for light in prim.lights]
     for light in lights:
-        pv = light.shader.params.get("shadowname")
-        if pv is not None and pv.type == "string":
-            name = pv.scalar()
-            if isinstance(name, str) and name and name not in out:
-                out[name] = light
+        for param in SHADOW_PARAMS:
+            pv = light.shader.params.get(param)
+            if pv is not None and pv.type == "string":
+                name = pv.scalar()
+                if isinstance(name, str) and name and name not in out:
+                    out[name] = light
     return out
 
 
@@ -265,7 +328,33 @@ def _shadow_matrices(meta, path):
     return w2ndc, w2c
 
 
-def _add_image(atlas, name, img: _Image, kind, swrap="periodic", twrap="periodic", path=""):
+def _file_levels(path: str, head: _Header, chbegin: int = 0, channels: int | None = None, count: int | None = None):
+    """FileLevels over the first ``count`` MIP levels of a file (channels [chbegin, +channels)),
+    each read whole through read_image's cache when the atlas is resident."""
+    from rslc.backends.texture_source import FileLevel
+    out = []
+    for k, (shape, tile) in enumerate(list(zip(head.shapes, head.tiles))[:count]):
+        c = shape[2] if channels is None else channels
+        whole = (lambda k=k, c0=chbegin, c=c: read_image(path).levels[k][:, :, c0:c0 + c])
+        out.append(FileLevel(path, 0, k, (shape[0], shape[1], c), tile, chbegin, whole, head.stamp))
+    return out
+
+
+def _add_image(atlas, name, img, kind, swrap="periodic", twrap="periodic", path=""):
+    """Add a file's map.  ``img`` is a :class:`_Header` (the map's own MIP chain, or a shadow
+    map, streams: its levels are FileLevels) or an :class:`_Image` (pixels in memory)."""
+    if isinstance(img, _Header) and kind in ("texture", "environment", "shadow"):
+        if kind == "shadow":
+            w2ndc, w2c = _shadow_matrices(img.meta, path)
+            names = [c.lower() for c in img.meta.get("channelnames", ())]
+            c = names.index("z") if "z" in names else 0
+            atlas.add_file_map(name, "shadow", _file_levels(path, img, c, 1, 1), world_to_ndc=w2ndc, world_to_camera=w2c)
+            return
+        if len(img.shapes) > 1 and _halving(img.shapes):
+            atlas.add_file_map(name, kind, _file_levels(path, img), swrap, twrap)
+            return
+    if isinstance(img, _Header):
+        img = read_image(path)
     mip = len(img.levels) == 1
     if kind == "cube":
         _add_cube(atlas, name, img, path)
@@ -283,10 +372,10 @@ def _add_image(atlas, name, img: _Image, kind, swrap="periodic", twrap="periodic
     if not mip:
         # The file's own MIP levels (checked to follow the atlas' halving chain).
         atlas.entries[name].levels = list(img.levels)
-        atlas._packed = None
+        atlas.changed()
 
 
-def _file_kind(img: _Image) -> str:
+def _file_kind(img) -> str:
     fmt = str(img.meta.get("textureformat", "")).lower()
     if "latlong" in fmt.replace(" ", "").replace("-", ""):
         return "environment"
@@ -312,8 +401,7 @@ def _run_job(atlas, name, job, dirs, base_dir):
     if src is None:
         raise LoadError(f"{name}: {job.request} input '{picture}' not found in the texture searchpath")
     if job.request == "MakeShadow":
-        img = read_image(src)
-        _add_image(atlas, name, img, "shadow", path=src)
+        _add_image(atlas, name, read_header(src), "shadow", path=src)
         return
     dst = name if os.path.isabs(name) else os.path.join(
         base_dir if os.path.dirname(name) else os.path.dirname(src), name)
@@ -328,8 +416,7 @@ def _run_job(atlas, name, job, dirs, base_dir):
             make_texture(src, dst, swrap, twrap, kind)
         except TxmakeError as error:
             raise LoadError(str(error)) from None
-    img = read_image(dst)
-    _add_image(atlas, name, img, "environment" if kind == "latlong" else "texture", swrap, twrap, dst)
+    _add_image(atlas, name, read_header(dst), "environment" if kind == "latlong" else "texture", swrap, twrap, dst)
 
 
 def atlas_for(scene, strings, camera=None, shadow_resolution: int | None = None,
@@ -364,7 +451,7 @@ def atlas_for(scene, strings, camera=None, shadow_resolution: int | None = None,
                 continue
             path = _find(name, dirs)
             if path is not None:
-                img = read_image(path)
+                img = read_header(path)
                 kind = _file_kind(img)
                 _add_image(atlas, name, img, kind, *_wraps(img.meta.get("wrapmodes")), path=path)
             elif name in shadow_lights:

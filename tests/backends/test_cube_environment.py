@@ -46,7 +46,7 @@ def test_each_face_centre_returns_its_colour():
     a = cube_atlas(flat_faces())
     dirs = [FRAMES[f][0] for f in CUBE_FACES]
     np.testing.assert_allclose(lookup(a, dirs), np.stack([COLOURS[f] for f in CUBE_FACES]), rtol=1e-12)
-    assert a.info("env.tx", "type") == "cube" and a.info("env.tx", "resolution") == (8.0, 8.0)
+    assert a.info("env.tx", "type") == "environment" and a.info("env.tx", "resolution") == (8.0, 8.0)
 
 
 @pytest.mark.parametrize("fov", [90.0, 100.0])
@@ -164,7 +164,7 @@ def test_make_cube_face_environment_job_through_atlas_for(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("error")   # the loader itself: no "unsupported" warning
         atlas = atlas_for(scene, ["cube.env"], scene.camera)
-    assert atlas is not None and atlas.info("cube.env", "type") == "cube"
+    assert atlas is not None and atlas.info("cube.env", "type") == "environment"
     assert atlas.entries["cube.env"].fov == pytest.approx(95.0)
     direct = cube_atlas(faces, 95.0, name="cube.env")
     dirs = np.random.default_rng(2).normal(size=(200, 3))

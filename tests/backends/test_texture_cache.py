@@ -123,5 +123,5 @@ def test_batch_over_the_pool_is_split_by_grids():
 
 def test_other_backends_refuse_a_cache_clearly():
     from rslc.backends.texture_source import buffers_for
-    with pytest.raises(TypeError, match="Warp backend only"):
+    with pytest.raises(TypeError, match="Warp and OpenCL device runners"):
         buffers_for(TileCache(atlas(), pool_tiles=8), ["tex.tx"])

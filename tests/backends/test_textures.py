@@ -225,7 +225,7 @@ def test_option_resolution():
 
 def test_textureinfo_answers():
     a = atlas()
-    assert a.info("tex.tx", "resolution") == (16.0, 16.0) and a.info("env.tx", "type") == "latlong"
+    assert a.info("tex.tx", "resolution") == (16.0, 16.0) and a.info("env.tx", "type") == "environment"
     assert a.queries()["shd.tx:projectionmatrix"] == tuple(ORTHO.reshape(-1))
     assert a.info("nothing", "resolution") is None
 

@@ -5,7 +5,7 @@ same signature::
 
     __kernel void NAME_stageK(const int n, __global const int* vgrid, __global const int* gstart,
                               __global const int* gnu, __global const int* gnv, const uint seed,
-                              __global const int* tex_tokens, __global const int* tex_header,
+                              __global const int* tex_tokens, __global int* tex_header,
                               __global const float* tex_texels,
                               <input buffers>, <output buffers>, <temporary buffers>,
                               <grid temporary buffers>, __global int* rsl_loop_flags)
@@ -166,8 +166,8 @@ class ProgramWriter:
     def _signature(self) -> str:
         params = ["const int n", "__global const int* vgrid", "__global const int* gstart",
                   "__global const int* gnu", "__global const int* gnv", "const uint seed",
-                  "__global const int* tex_tokens", "__global const int* tex_header",   # texture atlas
-                  "__global const float* tex_texels"]                                   # (texture_source)
+                  "__global const int* tex_tokens", "__global int* tex_header",   # texture atlas (the tile
+                  "__global const float* tex_texels"]       # cache writes requests into tex_header)
         params += [f"__global const {lang.buffer_elem(s.type)}* {c}" for s, c in zip(self.inputs, self.input_names)]
         params += [f"__global {lang.buffer_elem(s.type)}* {c}" for s, c in zip(self.plan.outputs, self.output_names)]
         params += [f"__global {lang.buffer_elem(s.type)}* {self.temp_names[v]}" for v, s in self.plan.temps.items()]

@@ -12,7 +12,7 @@
 
 typedef struct { int kind, channels, levels, swrap, twrap, matrices, table; } rsl_texmap;
 
-RSL_FN rsl_texmap rsl_tex_map(__global const int* header, int e)
+RSL_FN rsl_texmap rsl_tex_map(__global int* header, int e)
 {
     __global const int* h = header + RSL_TEX_HEADER_BASE + RSL_TEX_ENTRY_STRIDE * e;
     rsl_texmap m = {h[0], h[1], h[2], h[3], h[4], h[5], h[6]};
@@ -45,11 +45,12 @@ RSL_FN int rsl_tex_wrap(float x0, int size, int mode, int* valid)
  * table at pt), or -1 for a tile not in the pool.  A hit marks its slot used; a miss requests
  * the tile once a pass (the host re-runs the batch until no request remains, so a miss never
  * reaches a final result).  Mirrors warp/texturelib.py tex_tile_address.  The kernels receive
- * the header as const (codegen); a tile cache's header buffer is created READ_WRITE, so the
- * cast is a write to writable memory (a resident atlas never takes this path). */
-RSL_FN int rsl_tex_tile_address(__global const int* header, int pt, int w, int channels, int x, int y)
+ * the header writable (codegen: ``__global int* tex_header``; a tile cache's header buffer is
+ * created READ_WRITE; a resident atlas never takes this path, so its READ_ONLY buffer is never
+ * written). */
+RSL_FN int rsl_tex_tile_address(__global int* header, int pt, int w, int channels, int x, int y)
 {
-    __global int* hw = (__global int*)header;
+    __global int* hw = header;
     int block = header[pt];
     int tile = header[block + RSL_TEX_BLOCK_TILE];
     int across = (w + tile - 1) / tile;
@@ -70,7 +71,7 @@ RSL_FN int rsl_tex_tile_address(__global const int* header, int pt, int w, int c
 
 /* Index of channel 0 of texel (x, y) of the level at offset (resident), or of a tiled level
  * (offset < 0: -(pt + 1)); -1: the texel reads 0 (not valid: outside a black map; or a miss). */
-RSL_FN int rsl_tex_address(__global const int* header, int offset, int w, int channels, int x, int y, int valid)
+RSL_FN int rsl_tex_address(__global int* header, int offset, int w, int channels, int x, int y, int valid)
 {
     if (!valid) return -1;
     if (offset < 0) return rsl_tex_tile_address(header, -offset - 1, w, channels, x, y);
@@ -84,7 +85,7 @@ RSL_FN float rsl_tex_read(__global const float* texels, int address, int c)
 
 /* Channels c0, c0+1, c0+2 (clamped into the map; the caller substitutes fill) at (s, t). */
 RSL_FN float3 rsl_tex_bilinear(rsl_texmap m, int level, float s, float t, int c0,
-                               __global const int* header, __global const float* texels)
+                               __global int* header, __global const float* texels)
 {
     __global const int* lv = header + m.table + RSL_TEX_LEVEL_STRIDE * level;
     int offset = lv[0], w = lv[1], h = lv[2];
@@ -111,7 +112,7 @@ RSL_FN float3 rsl_tex_bilinear(rsl_texmap m, int level, float s, float t, int c0
 
 /* Mipmapped lookup: level log2 of the footprint (level-0 texels), lerp of two levels. */
 RSL_FN float3 rsl_tex_trilinear(rsl_texmap m, float s, float t, float texels_wide, int c0,
-                                __global const int* header, __global const float* texels)
+                                __global int* header, __global const float* texels)
 {
     float lam = texels_wide > 1.0f ? log2(texels_wide) : 0.0f;
     if (lam > (float)(m.levels - 1)) lam = (float)(m.levels - 1);
@@ -143,7 +144,7 @@ RSL_FN int rsl_tex_project(__global const float* mx, float px, float py, float p
 
 /* Percentage-closer filtering over the stratified pattern (texture_source docstring). */
 RSL_FN float rsl_tex_pcf(rsl_texmap m, float s, float t, float z, float ws, float wt, float samples,
-                         float bias, __global const int* header, __global const float* texels)
+                         float bias, __global int* header, __global const float* texels)
 {
     __global const int* lv = header + m.table;
     int offset = lv[0], w = lv[1], h = lv[2];
@@ -178,7 +179,7 @@ RSL_FN float rsl_tex_pcf(rsl_texmap m, float s, float t, float z, float ws, floa
 }
 
 /* s, t and the footprint (level-0 texels) of texture(); returns whether (s, t) is finite. */
-RSL_FN int rsl_tex_texture_request(rsl_texmap m, __global const int* header, const float* c, int nc,
+RSL_FN int rsl_tex_texture_request(rsl_texmap m, __global int* header, const float* c, int nc,
                                    const float* fp, int nfp, const float* o, float* s, float* t, float* f)
 {
     __global const int* lv = header + m.table;
@@ -209,7 +210,7 @@ RSL_FN int rsl_tex_texture_request(rsl_texmap m, __global const int* header, con
 }
 
 /* s, t and the footprint of environment() (lat-long, RISpec convention); returns validity. */
-RSL_FN int rsl_tex_environment_request(rsl_texmap m, __global const int* header, const float* c, int nc,
+RSL_FN int rsl_tex_environment_request(rsl_texmap m, __global int* header, const float* c, int nc,
                                        const float* fp, int nfp, const float* o, float* s, float* t, float* f)
 {
     __global const int* lv = header + m.table;
@@ -249,7 +250,7 @@ RSL_FN int rsl_tex_environment_request(rsl_texmap m, __global const int* header,
 }
 
 /* The occluded fraction of shadow(); *ok = whether the point is finite. */
-RSL_FN float rsl_tex_shadow(rsl_texmap m, __global const int* header, __global const float* texels,
+RSL_FN float rsl_tex_shadow(rsl_texmap m, __global int* header, __global const float* texels,
                             const float* c, int nc, const float* fp, int nfp, const float* o, int* ok)
 {
     __global const float* mx = texels + m.matrices;
@@ -351,7 +352,7 @@ RSL_FN int rsl_tex_cube_face_st(const float* u, int axis, float tan_half, float*
 
 /* Channels c0..c0+2 of environment() on a cube map (layout = fov in millidegrees); *ok validity. */
 RSL_FN float3 rsl_tex_cube(rsl_texmap m, int layout, const float* c, int nc, const float* fp, int nfp,
-                           const float* o, int c0, __global const int* header, __global const float* texels,
+                           const float* o, int c0, __global int* header, __global const float* texels,
                            int* ok)
 {
     float u[3], angle;
@@ -384,7 +385,7 @@ RSL_FN float3 rsl_tex_cube(rsl_texmap m, int layout, const float* c, int nc, con
 
 RSL_FN float3 rsl_texture_lookup(int kind, int name, float channel, const float* coords, int ncoords,
                                  const float* footprint, int nfootprint, const float* options, int width,
-                                 __global const int* tokens, __global const int* header,
+                                 __global const int* tokens, __global int* header,
                                  __global const float* texels)
 {
     float fill = options[RSL_TEXOPT_FILL];
