@@ -22,4 +22,18 @@ case "${1:-tests}" in
   sched)
     python3 -m bench.scheduler --device cuda:0 --res 640x480 --memory 64,256 --repeat 3
     ;;
+  scenes)      # Table 1 classes at (or towards) the paper's size; JSON records into $OUT
+    for spec in character:1 ants:1 indoor:0.5 grass:0.25 hair:0.25; do
+      name=${spec%%:*}; scale=${spec##*:}
+      timeout 170 python3 -m bench run "$name" --scale "$scale" --device cuda:0 --repeat 2 \
+        --out "${OUT:-/tmp}/scene_${name}.json" 2>&1 | grep -v "^Warp" | tail -3
+    done
+    ;;
+  effects)     # textures out of core, motion/DOF methods, session edits, threads over one GPU
+    timeout 120 python3 -m bench.texture_cache --device cuda:0 --res 512 --repeat 3 2>&1 | tail -6
+    timeout 120 python3 -m bench.texture_cache --device cuda:0 --res 512 --repeat 3 --ratio 100 2>&1 | tail -6
+    timeout 150 python3 -m bench.motion --device cuda:0 --repeat 3 2>&1 | tail -12
+    timeout 150 python3 -m bench.session --device cuda:0 --repeat 5 2>&1 | tail -14
+    timeout 120 python3 -m bench.multidevice --devices cuda:0,cuda:0 --counts 1,2 --scale 0.05 --check 2>&1 | tail -10
+    ;;
 esac

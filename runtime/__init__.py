@@ -1,7 +1,9 @@
 """RenderAnts runtime: scene input (ri), geometry, shading, sampling, compositing, output.
 
 ``runtime.render(scene_or_rib_path, backend="warp", device="cpu", output=None)`` renders one
-frame and returns a :class:`runtime.renderer.RenderResult` (``.image`` is RGBA float32).
+frame and returns a :class:`runtime.renderer.RenderResult` (``.image`` is RGBA float32);
+``runtime.Session(scene_or_rib_path)`` keeps a scene ready for interactive re-rendering
+(:mod:`runtime.session`).
 """
 
 
@@ -26,3 +28,10 @@ def Ri(error_handler="print", **kwargs):
     if ri.shader_params is None:
         ri.shader_params = ri_param_lookup(ri)
     return ri
+
+
+def __getattr__(name):
+    if name == "Session":                 # lazy: importing runtime stays cheap
+        from .session import Session
+        return Session
+    raise AttributeError(f"module 'runtime' has no attribute {name!r}")

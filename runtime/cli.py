@@ -41,6 +41,9 @@ def _print_stats(result, device: str) -> None:
         lines.append(f"  memory budget   {s['memory_budget'] / 2**20:.1f} MiB (reserve "
                      f"{s['memory_reserve'] / 2**20:.1f} MiB), largest region estimate "
                      f"{s['estimated_region_peak'] / 2**20:.1f} MiB, tracked peak {s['tracked_peak'] / 2**20:.1f} MiB")
+    for d in s.get("devices", []):       # several devices (work stealing, paper 6)
+        lines.append(f"  {d['device']:<8} regions {d['regions']} (steals {d['steals']}), "
+                     f"records {d['records']}, busy {d['busy_s']:.3f} s, idle {d['idle_s']:.3f} s")
     times = s.get("times", {})
     total = sum(times.values())
     lines.append("  time per stage (s):")
@@ -78,13 +81,20 @@ def main(argv=None) -> int:
     if argv[:1] == ["txmake"]:         # renderants txmake in.tif out.tx [--wrap ...]
         from runtime.textures.txmake import main as txmake_main
         return txmake_main(argv[1:])
+    if argv[:1] == ["view"]:           # renderants view scene.rib [--port 8642] (runtime.viewer)
+        from runtime.viewer.serve import main as view_main
+        return view_main(argv[1:])
     parser = argparse.ArgumentParser(prog="renderants", description="Render a RenderMan RIB file.")
     parser.add_argument("scene", help="RIB file")
     parser.add_argument("-o", "--output", help="output image (overrides the first Display's file name)")
     parser.add_argument("--backend", default="warp", choices=("warp", "opencl"),
                         help="shading backend (default warp)")
     parser.add_argument("--device", default=None,
-                        help="cpu (default), cuda or cuda:N: where geometry, sampling and Warp shading run")
+                        help="cpu (default), cuda or cuda:N: where geometry, sampling and Warp shading run; "
+                             "a list (cuda:0,cuda:1 or cpu,cpu) renders on several devices by work stealing")
+    parser.add_argument("--ray", default=None, metavar="ADDRESS",
+                        help="render the frame's screen regions as Ray tasks on the cluster at ADDRESS "
+                             "(local: start a local cluster); needs the 'cluster' extra (pip install ray)")
     parser.add_argument("--scheduler", default="memory", choices=("memory", "bucket", "none"),
                         help="memory: regions sized to the device-memory budget (default); bucket: "
                              "static buckets (--bucket-size); none: the whole frame at once")
@@ -93,6 +103,9 @@ def main(argv=None) -> int:
     parser.add_argument("--bucket-size", type=int, default=None, metavar="N",
                         help="bucket size in pixels for --scheduler bucket (default: the largest "
                              "power of two that fits the memory budget)")
+    parser.add_argument("--motion", default=None, choices=("stochastic", "accumulate"),
+                        help="motion blur / depth of field method (default: Option \"render\" "
+                             "\"motionmethod\", else stochastic; the paper's is accumulate)")
     parser.add_argument("--progress", action="store_true", help="show a progress bar")
     parser.add_argument("--stats", action="store_true", help="print frame statistics")
     args = parser.parse_args(argv)
@@ -101,8 +114,9 @@ def main(argv=None) -> int:
         parser.error("--memory: the budget must be a positive number of MB")
     if args.bucket_size is not None and args.bucket_size < 1:
         parser.error("--bucket-size: N must be at least 1")
-    if not _device_ok(device):
-        parser.error(f"--device: expected cpu, cuda or cuda:N, not {device!r}")
+    devices = device.split(",")
+    if not all(_device_ok(d.strip()) for d in devices):
+        parser.error(f"--device: expected cpu, cuda or cuda:N (or a comma-separated list), not {device!r}")
     if args.output:
         folder = os.path.dirname(os.path.abspath(args.output))
         if not os.path.isdir(folder):
@@ -117,14 +131,20 @@ def main(argv=None) -> int:
     warnings.showwarning = one_line_warning
     try:
         _init_warp_quietly()
-        if device.startswith("cuda"):
+        if args.ray is not None:
+            from runtime.multidevice.ray_cluster import render_on_ray
+            result = render_on_ray(args.scene, address=args.ray, backend=args.backend, output=args.output,
+                                   scheduler=args.scheduler, memory_mb=args.memory, bucket_size=args.bucket_size,
+                                   motion=args.motion)
+        elif "cuda" in device:
             import warp as wp
             if wp.get_cuda_device_count() == 0:
                 print("renderants: error: --device cuda: no CUDA device on this machine", file=sys.stderr)
                 return 1
-        result = render(args.scene, backend=args.backend, device=device, output=args.output,
-                        progress=args.progress, stats=args.stats, scheduler=args.scheduler,
-                        memory_mb=args.memory, bucket_size=args.bucket_size)
+        if args.ray is None:
+            result = render(args.scene, backend=args.backend, device=device, output=args.output,
+                            progress=args.progress, stats=args.stats, scheduler=args.scheduler,
+                            memory_mb=args.memory, bucket_size=args.bucket_size, motion=args.motion)
     except RenderError as error:
         print(f"renderants: error: {error}", file=sys.stderr)
         return 1

@@ -59,16 +59,24 @@ def _load_scene(scene_or_path) -> Scene:
     its file:line; the render fails with a summary), as a partial scene is rarely wanted."""
     if isinstance(scene_or_path, Scene):
         return scene_or_path
+    return parse_rib_file(str(scene_or_path))
+
+
+def parse_rib_file(path: str, hook=None) -> Scene:
+    """The last frame of the RIB file ``path`` (errors: :class:`RenderError`, one line).
+    ``hook(ri)`` may wrap requests of the Ri instance before parsing (the session holds the
+    camera transform aside at WorldBegin)."""
     import os
 
     from runtime.ri import Ri
     from runtime.ri.errors import RibError
     from runtime.shading.library import ri_param_lookup
-    path = str(scene_or_path)
     if not os.path.isfile(path):
         raise RenderError(f"{path}: no such file")
     ri = Ri("print", base_dir=os.path.dirname(os.path.abspath(path)))
     ri.shader_params = ri_param_lookup(ri)
+    if hook is not None:
+        hook(ri)
     try:
         from runtime.ri.parser import parse_rib_scenes
         scenes = parse_rib_scenes(path, ri=ri)
@@ -116,10 +124,10 @@ def _aov_channels(displays, pipelines) -> list[tuple[str, int]]:
     return channels
 
 
-def render(scene_or_path, backend: str = "warp", device: str | None = None, output: str | None = None,
+def render(scene_or_path, backend: str = "warp", device: str | list | None = None, output: str | None = None,
            progress: bool = False, stats: bool = False, write: bool = True, scheduler: str = "memory",
            memory_mb: float | None = None, bucket_size: int | None = None,
-           max_grid: int = 31) -> RenderResult:
+           max_grid: int = 31, motion: str | None = None, post=None) -> RenderResult:
     """Render one frame; see the module docstring.  Returns the filtered images and stats.
 
     ``scheduler``: "memory" (default: the dicing/shading schedulers of paper 4 keep every
@@ -128,17 +136,26 @@ def render(scene_or_path, backend: str = "warp", device: str | None = None, outp
     ``bucket_size`` pixels, the baseline the paper compares against; default size: the
     largest power of two whose worst bucket fits the same budget) or "none" (the whole
     frame at once).  Every scheduler gives the same image.  ``max_grid``: the largest grid
-    side diced (micropolygons per axis; split.split_and_bound's, default 31).
+    side diced (micropolygons per axis; split.split_and_bound's, default 31).  ``device``
+    a list (``["cpu", "cpu"]``) or "cuda:0,cuda:1": one frame on several devices by work
+    stealing (:func:`runtime.multidevice.render_multidevice`; the same image).
 
     The phases are public for callers that re-run only part of a frame (an interactive
     session, several devices): :func:`prepare` (parse, convert, compile), :func:`split`,
     :func:`frame_for` and :func:`render_frame`."""
     check_options(backend, scheduler, bucket_size)
-    prepared = prepare(scene_or_path, backend, device, progress=progress)
+    if device is not None and (not isinstance(device, str) or "," in device):
+        from runtime.multidevice import parse_devices, render_multidevice
+        devices = parse_devices(device)      # several devices: work stealing (paper 6)
+        if len(devices) > 1:
+            return render_multidevice(scene_or_path, devices, backend, output, progress, stats, write,
+                                      scheduler, memory_mb, bucket_size, max_grid, motion=motion, post=post)
+        device = devices[0] if devices else None
+    prepared = prepare(scene_or_path, backend, device, progress=progress, motion=motion)
     dice_list, disp = split(prepared, max_grid=max_grid)
     frame = frame_for(prepared)
     return render_frame(frame, dice_list, disp, _displays(prepared.scene, output), scheduler=scheduler,
-                        memory_mb=memory_mb, bucket_size=bucket_size, write=write)
+                        memory_mb=memory_mb, bucket_size=bucket_size, write=write, post=post)
 
 
 BACKENDS = ("warp", "opencl")
@@ -168,10 +185,12 @@ class Prepared:
     times: dict
     counters: dict
     progress: bool = False
+    motion: object = None        # runtime.motion.render.MotionSetup, None for a static frame
 
 
 def prepare(scene_or_path, backend: str = "warp", device: str | None = None,
-            progress: bool = False, output: str | None = None) -> Prepared:
+            progress: bool = False, output: str | None = None,
+            motion: str | None = None) -> Prepared:
     """Parse (a path), convert every primitive to patches and compile every object's
     pipeline (errors surface before any device work).  ``output`` only chooses the AOV
     channels of the displays (the first display's file name)."""
@@ -198,6 +217,11 @@ def prepare(scene_or_path, backend: str = "warp", device: str | None = None,
             where = f"{prim.span}: " if prim.span is not None else ""
             warnings.warn(f"{where}{prim.kind}: {error}; primitive skipped", stacklevel=3)
     patches = concat(sets)
+    from runtime.motion.render import MotionError, setup
+    try:       # motion blur / depth of field (paper 5.5): None for a static frame
+        motion_setup = setup(scene, sets, motion)
+    except (MotionError, GeometryError) as error:
+        raise RenderError(str(error)) from None
     times["convert"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
@@ -212,7 +236,8 @@ def prepare(scene_or_path, backend: str = "warp", device: str | None = None,
     channels = _aov_channels(_displays(scene, output), pipelines.values())
     counters = {"primitives": len(scene.primitives), "patches": patches.n, "grids": 0,
                 "micropolygons": 0, "shaded_vertices": 0}
-    return Prepared(scene, patches, pipelines, backend, device, channels, times, counters, progress)
+    return Prepared(scene, patches, pipelines, backend, device, channels, times, counters, progress,
+                    motion_setup)
 
 
 def split(prepared: Prepared, max_grid: int = 31):
@@ -227,8 +252,13 @@ def split(prepared: Prepared, max_grid: int = 31):
     rates = np.array([scene.primitives[i].attributes.shading_rate for i in patches.prim], np.float64)
     disp = np.array([_displacement_bound(scene.primitives[i]) for i in patches.prim], np.float64)
     margin = max(camera.filter_widths) * 0.5 + 1.0
+    lens = None
+    if prepared.motion is not None:     # bounds hold the sweep and the circle of confusion
+        from runtime.motion.render import motion_pads
+        disp = disp + motion_pads(prepared.motion, patches)
+        lens = prepared.motion.lens
     dice_list = split_and_bound(patches, camera, rates, prepared.device, displacement_bound=disp,
-                                margin_pixels=margin, max_grid=max_grid)
+                                margin_pixels=margin, max_grid=max_grid, lens=lens)
     prepared.times["split"] = prepared.times.get("split", 0.0) + time.perf_counter() - t0
     return dice_list, disp
 
@@ -241,6 +271,7 @@ def frame_for(prepared: Prepared, device: str | None = None, textures=None) -> "
     device = device or p.device
     frame = Frame(p.scene, p.patches, p.pipelines, p.backend, device, p.channels, p.times,
                   p.counters, p.progress)
+    frame.motion = p.motion
     t0 = time.perf_counter()
     if textures is None:
         strings = sorted({s for q in p.pipelines.values() for s in q.artifact.strings})
@@ -253,12 +284,18 @@ def frame_for(prepared: Prepared, device: str | None = None, textures=None) -> "
 
 def render_frame(frame: "Frame", dice_list, disp, displays, scheduler: str = "memory",
                  memory_mb: float | None = None, bucket_size: int | None = None,
-                 write: bool = True) -> RenderResult:
-    """Dice, shade, sample and resolve ``dice_list`` with ``scheduler`` and write ``displays``."""
+                 write: bool = True, post=None) -> RenderResult:
+    """Dice, shade, sample and resolve ``dice_list`` with ``scheduler`` and write ``displays``.
+    The scene's Imager shader, then ``post(images) -> images`` (the paper's post-processing
+    function), run on the filtered pixels before they are written."""
     from runtime.sampling.framebuffer import Framebuffer
     check_options(frame.backend, scheduler, bucket_size)
     camera, times, counters = frame.scene.camera, frame.times, frame.counters
-    if scheduler == "none" or dice_list is None or dice_list.count == 0:
+    motion = getattr(frame, "motion", None)
+    if motion is not None and motion.method == "accumulate" and dice_list is not None:
+        from runtime.motion.render import render_accumulate
+        images = render_accumulate(frame)
+    elif scheduler == "none" or dice_list is None or dice_list.count == 0:
         fb = Framebuffer(camera, frame.channels, frame.device, seed=0)
         if dice_list is not None and dice_list.count:
             frame.dice_shade_sample(dice_list, fb)
@@ -272,24 +309,48 @@ def render_frame(frame: "Frame", dice_list, disp, displays, scheduler: str = "me
             images = render_regions(frame, dice_list, disp, scheduler, memory_mb, bucket_size)
         except MemoryError as error:      # OutOfBudget, RegionTooLarge, GridTooLarge: one line
             raise RenderError(str(error)) from None
+    return finish_frame(frame, images, displays, write, post)
+
+
+def finish_frame(frame: "Frame", images: dict, displays, write: bool = True, post=None) -> RenderResult:
+    """The filtered ``images`` of ``frame`` through the Imager shader and ``post``, the
+    ``displays`` written, and the RenderResult with ``frame``'s times and counters (shared by
+    :func:`render_frame` and the multi-device and cluster renders)."""
+    camera, times, counters = frame.scene.camera, frame.times, frame.counters
     if frame.bar is not None:
         frame.bar.close()
         frame.bar = None
     cache = counters.pop("_texture_cache", None)
     if cache is not None:
         counters.update({f"texture_{k}": v for k, v in cache.stats.items()})
-    written = []
-    if write:
-        from runtime.output.images import OutputError, write_display
+    if camera.imager is not None:
+        from runtime.composite.imager import ImagerError, run_imager
         t0 = time.perf_counter()
-        for display in displays:
-            try:
-                written.append(write_display(display, images, camera))
-            except OutputError as error:
-                raise RenderError(str(error)) from None
-        times["output"] = time.perf_counter() - t0
+        try:
+            images = run_imager(frame.scene, images, frame.backend, frame.device)
+        except ImagerError as error:
+            raise RenderError(str(error)) from None
+        times["imager"] = time.perf_counter() - t0
+    if post is not None:
+        images = post(images)
+    written = write_displays(displays, images, camera, times) if write else []
     info = {"times": dict(times), **counters}
     return RenderResult(images, written, info)
+
+
+def write_displays(displays, images: dict, camera, times: dict) -> list:
+    """Write each display of ``images`` (quantized per its mode); the paths written.  The
+    time taken goes to ``times["output"]``; a write error is a :class:`RenderError`."""
+    from runtime.output.images import OutputError, write_display
+    t0 = time.perf_counter()
+    written = []
+    for display in displays:
+        try:
+            written.append(write_display(display, images, camera))
+        except OutputError as error:
+            raise RenderError(str(error)) from None
+    times["output"] = time.perf_counter() - t0
+    return written
 
 
 def _texture_source(atlas, scene, backend: str, counters: dict):
@@ -338,6 +399,7 @@ class Frame:
         self.runner = importlib.import_module(f"rslc.backends.{backend}.device")
         self.bar = None
         self.textures = None          # the frame's TextureAtlas (runtime.textures.atlas_for)
+        self.motion = None            # runtime.motion.render.MotionSetup (None: static)
 
     def add_time(self, stage: str, t0: float) -> None:
         self.times[stage] = self.times.get(stage, 0.0) + time.perf_counter() - t0
@@ -346,6 +408,8 @@ class Frame:
         from runtime.geometry.dice import dice
         t0 = time.perf_counter()
         grids = dice(self.patches, dice_list, self.device)
+        if self.motion is not None:
+            grids = self.motion.dice_knots(grids, dice_list, self.device)
         self.add_time("dice", t0)
         self.counters["grids"] += grids.grids
         self.counters["micropolygons"] += int(np.sum((grids.nu - 1) * (grids.nv - 1)))
@@ -401,6 +465,8 @@ class Frame:
                     self.counters["nonfinite_vertices"] = self.counters.get("nonfinite_vertices", 0) + bad
                 shaded = _shaded_batch(ShadedBatch, sub, host, out, prim, self.channels, self.device)
                 shaded.ids = records[batch].astype(np.int64) * MICROPOLYGON_ID_STRIDE
+                if self.motion is not None:
+                    self.motion.attach(shaded, host, out, self.device)
                 self.add_time("shade", t0)
                 self.counters["shaded_vertices"] += sub.size
                 if self.bar is not None:

@@ -16,7 +16,10 @@ minus the reserve C.  Each dispatched region:
    coordinates), resolves it and pastes the pixels into the frame.
 
 Because every record whose bound reaches the widened region is included, the pasted image
-is the image of the unscheduled frame (the tests compare them bit for bit).  The static
+is the image of the unscheduled frame (the tests compare them bit for bit).  The per-device
+state is one :class:`RegionPlan` (:func:`plan_regions`) and the per-region work one function,
+:func:`render_region`, shared by this single-device loop (:func:`render_rect`), the
+work-stealing threads of :mod:`runtime.multidevice` and the Ray tasks.  The static
 *bucketing* baseline runs the same loop over fixed buckets in scanline order.
 
 Memory accounting: the grid arrays of each region and the framebuffer arrays are tracked by
@@ -72,15 +75,19 @@ def _shaded_bounds(shaded, camera, samples, records):
     gnv = np.ones(total, np.int64)
     to_raster = np.asarray(camera.camera_to_raster())
     for batch, idx in shaded:
-        P = batch.arrays["P"].numpy().astype(np.float64)
-        R = xf.transform_points(P, to_raster)
         starts = np.asarray(batch.start, np.int64)      # grids packed in order (select())
         order = np.argsort(starts)
         cuts = starts[order]
-        x0 = np.minimum.reduceat(R[:, 0], cuts)
-        x1 = np.maximum.reduceat(R[:, 0], cuts)
-        y0 = np.minimum.reduceat(R[:, 1], cuts)
-        y1 = np.maximum.reduceat(R[:, 1], cuts)
+        if getattr(batch, "motion", None) is not None:  # swept over the knots, grown by the CoC
+            from runtime.motion.render import swept_extents
+            x0, x1, y0, y1 = swept_extents(batch, camera, cuts)
+        else:
+            P = batch.arrays["P"].numpy().astype(np.float64)
+            R = xf.transform_points(P, to_raster)
+            x0 = np.minimum.reduceat(R[:, 0], cuts)
+            x1 = np.maximum.reduceat(R[:, 0], cuts)
+            y0 = np.minimum.reduceat(R[:, 1], cuts)
+            y1 = np.maximum.reduceat(R[:, 1], cuts)
         g = np.asarray(idx)[order]
         bounds[g] = np.stack([x0, x1, y0, y1], 1)
         gnu[g] = np.asarray(batch.nu, np.int64)[order] - 1
@@ -88,26 +95,76 @@ def _shaded_bounds(shaded, camera, samples, records):
     return bounds, gnu, gnv, np.asarray(samples)[np.asarray(records)]
 
 
-def render_regions(frame, dice_list, displacement_bound, scheduler: str, memory_mb=None,
-                   bucket_size=None) -> dict[str, np.ndarray]:
-    """Render ``frame`` region by region (module docstring); returns the frame's images and
-    updates ``frame.counters`` (regions, estimated and tracked peaks).
+@dataclasses.dataclass
+class RegionPlan:
+    """What every region of one frame shares on one device (paper 4): the memory budget and
+    its accountant, the records' widened raster bounds and estimated bytes, the shading costs
+    and the sample estimates.  Built once per device by :func:`plan_regions`; read by
+    :func:`render_region` for any region of the crop (so a region stolen by another device,
+    paper 6, needs only its rectangle: the records are recomputed from the full list)."""
 
-    Raises MemoryError subclasses (OutOfBudget, RegionTooLarge, GridTooLarge) with one-line
-    messages when the budget cannot hold even one pixel or one grid."""
-    from runtime.geometry.record_bounds import raster_bounds, take
-    from runtime.sampling.framebuffer import Framebuffer
-    from runtime.schedulers import (Accountant, FramebufferCost, MemoryBudget, ShadingCost,
-                                    bucket_regions, crop_rect, dicing_regions, estimate_samples,
-                                    iter_sublists, largest_bucket_size, record_peak_bytes,
-                                    sampling_regions, vertex_bytes)
+    frame: object
+    dice_list: object
+    budget: object
+    acc: object
+    fbc: object
+    widened: np.ndarray
+    per_record: np.ndarray
+    samples: np.ndarray
+    costs: dict
+    shading_peak: int
+    crop: tuple[int, int, int, int]
+    sampling_count: int = 0
+    # The frame's texture reservation: held here because the accountant counts an object
+    # only while it lives (a weakref finaliser); dropping it would free its bytes.
+    texture_memory: object = None
+
+    def records_in(self, rect) -> np.ndarray:
+        """primInQuad: the records (ascending) whose widened bound overlaps ``rect``."""
+        from runtime.schedulers.regions import overlapping
+        return np.flatnonzero(overlapping(self.widened, *rect)).astype(np.int64)
+
+    def region_bytes(self, rect, records) -> int:
+        """memoryUse(r, l) of the dicing scheduler (as :func:`dicing_regions` is called below:
+        the diced grids plus the largest grid's shading; the framebuffer is the sampling
+        scheduler's)."""
+        return int(self.per_record[records].sum()) + self.shading_peak
+
+    def regions(self, scheduler: str, bucket_size=None, crop=None):
+        """The dispatch order of ``crop`` (default the frame's): Listing 1 or the buckets."""
+        from runtime.schedulers import bucket_regions, dicing_regions, largest_bucket_size
+        crop = self.crop if crop is None else tuple(int(v) for v in crop)
+        if scheduler == "bucket":
+            if bucket_size is None:   # the baseline at the same budget: the largest size that fits
+                with_samples = self.per_record + self.fbc.sample_bytes(self.samples)
+                bucket_size = largest_bucket_size(crop, self.widened, with_samples, self.fbc.bytes_per_pixel,
+                                                  self.acc.free, self.shading_peak, self.fbc.margin)
+            self.frame.counters["bucket_size"] = int(bucket_size)
+            return bucket_regions(crop, int(bucket_size), self.widened, self.per_record,
+                                  self.fbc.bytes_per_pixel, self.fbc.margin)
+        return dicing_regions(crop, self.widened, self.per_record, 0, self.acc.free,
+                              self.budget.reserve_bytes, self.fbc.margin, self.shading_peak)
+
+    def record_counters(self, regions: int, estimated_peak: int) -> None:
+        self.frame.counters.update(regions=regions, sampling_regions=self.sampling_count,
+                                   estimated_region_peak=estimated_peak,
+                                   memory_budget=self.budget.limit_bytes,
+                                   memory_reserve=self.budget.reserve_bytes, tracked_peak=self.acc.peak)
+
+
+def plan_regions(frame, dice_list, displacement_bound, memory_mb=None) -> RegionPlan:
+    """The per-device state of region rendering (module docstring): budget, bounds, costs.
+    Pre: ``dice_list`` (non-empty) lives on ``frame.device``."""
+    from runtime.geometry.record_bounds import raster_bounds
+    from runtime.schedulers import (Accountant, FramebufferCost, MemoryBudget, ShadingCost, crop_rect,
+                                    estimate_samples, record_peak_bytes, vertex_bytes)
+    from runtime.textures import texture_reservation
 
     scene, camera = frame.scene, frame.scene.camera
     limits = dict(scene.limits) if scene.limits else {}
     reserve = limits.get("schedulerreserve")
     budget = MemoryBudget.for_device(frame.device, memory_mb, limits, reserve)
     acc = Accountant(budget)
-    from runtime.textures import texture_reservation
     texture_memory = texture_reservation(getattr(frame, "textures", None))   # live for the frame
     if texture_memory is not None:
         acc.track(texture_memory, texture_memory.tag)
@@ -143,74 +200,103 @@ def render_regions(frame, dice_list, displacement_bound, scheduler: str, memory_
     per_record = record_peak_bytes(nu, nv, primvars)
     largest = int((np.max(nu) + 1) * (np.max(nv) + 1)) if nu.size else 0
     shading_peak = int(worst.bytes(largest, 1))
-    crop = crop_rect(camera)
-    if scheduler == "bucket":
-        if bucket_size is None:      # the baseline at the same budget: the largest size that fits
-            with_samples = per_record + fbc.sample_bytes(samples)
-            bucket_size = largest_bucket_size(crop, widened, with_samples, fbc.bytes_per_pixel, acc.free,
-                                              shading_peak, fbc.margin)
-        frame.counters["bucket_size"] = int(bucket_size)
-        regions = bucket_regions(crop, int(bucket_size), widened, per_record, fbc.bytes_per_pixel, fbc.margin)
-    else:
-        regions = dicing_regions(crop, widened, per_record, 0, acc.free, budget.reserve_bytes,
-                                 fbc.margin, shading_peak)
+    plan = RegionPlan(frame, dice_list, budget, acc, fbc, widened, per_record, samples, costs,
+                      shading_peak, crop_rect(camera), texture_memory=texture_memory)
     frame.add_time("schedule", t0)
-    cx0, cx1, cy0, cy1 = crop
-    images = _empty_images(frame, crop)
-    count = estimated_peak = sampling_count = 0
-    for region in regions:
+    return plan
+
+
+def paste(images: dict, crop, rect, pixels: dict) -> None:
+    """Copy a region's ``pixels`` (each ``(h, w, c)`` of ``rect``) into the crop's ``images``."""
+    x0, x1, y0, y1 = rect
+    ys, xs = slice(y0 - crop[2], y1 - crop[2]), slice(x0 - crop[0], x1 - crop[0])
+    for name, values in pixels.items():
+        if name in images:
+            images[name][ys, xs] = values
+
+
+def render_region(plan: RegionPlan, region) -> dict[str, np.ndarray]:
+    """Dice, shade, sample and resolve one dicing region (its records must be every record
+    overlapping it, as :meth:`RegionPlan.records_in` gives); returns its pixels, each
+    ``(h, w, c)`` of the region's rectangle.  The sampling scheduler cuts the region further
+    by what is free; the pixels are those of the unscheduled frame (module docstring)."""
+    from runtime.geometry.record_bounds import take
+    from runtime.sampling.framebuffer import Framebuffer
+    from runtime.schedulers import iter_sublists, sampling_regions
+
+    frame, acc, camera = plan.frame, plan.acc, plan.frame.scene.camera
+    rect = (region.x0, region.x1, region.y0, region.y1)
+    images = _empty_images(frame, rect)
+    if region.records.size == 0:
+        return images
+    with acc.scope("region"):
+        grids = frame.dice(take(plan.dice_list, region.records))
+        for array in grids.arrays.values():
+            acc.track(array, "grids")
+
+        def sublists(prim_index, group, grids=grids):
+            counts = (grids.nu[group] * grids.nv[group]).astype(np.int64)
+            name = frame.scene.primitives[prim_index].attributes.surface
+            return iter_sublists(group, counts, plan.costs[prim_index], acc.free, 0,
+                                 name.name if name is not None else "defaultsurface")
+
+        shaded = []
+        for batch, idx in frame.shade(grids, sublists, region.records):
+            for array in batch.arrays.values():
+                acc.track(array, "shaded")
+            shaded.append((batch, idx))
+        del grids
+        bounds, gnu, gnv, cap = _shaded_bounds(shaded, camera, plan.samples, region.records)
+        for part in sampling_regions(region, bounds, gnu, gnv, plan.fbc, acc.free, 0, cap, "area"):
+            plan.sampling_count += 1
+            if part.records.size == 0:
+                continue
+            wanted = np.zeros(len(cap), bool)
+            wanted[part.records] = True
+            part_camera = dataclasses.replace(camera, crop_window=part.crop_window(camera.xres, camera.yres))
+            with acc.scope("sampling"):
+                fb = Framebuffer(part_camera, frame.channels, frame.device, seed=0)
+                for value in vars(fb).values():
+                    if hasattr(value, "ptr") and hasattr(value, "capacity"):
+                        acc.track(value, "framebuffer")
+                t1 = time.perf_counter()
+                for batch, idx in shaded:
+                    if wanted[idx].any():
+                        fb.add(batch)
+                frame.add_time("sample", t1)
+                t1 = time.perf_counter()
+                pixels = fb.resolve()
+                frame.add_time("resolve", t1)
+                for key, value in getattr(fb, "stats", {}).items():
+                    if isinstance(value, (int, np.integer)):
+                        frame.counters[key] = frame.counters.get(key, 0) + int(value)
+            paste(images, rect, (part.x0, part.x1, part.y0, part.y1), pixels)
+        del shaded
+    return images
+
+
+def render_rect(plan: RegionPlan, scheduler: str, bucket_size=None, crop=None) -> tuple[dict, int, int]:
+    """The regions of ``crop`` (default the frame's crop) scheduled and rendered in turn on
+    one device; returns ``(images of crop, regions, largest estimate)``."""
+    crop = plan.crop if crop is None else tuple(int(v) for v in crop)
+    images = _empty_images(plan.frame, crop)
+    count = estimated_peak = 0
+    for region in plan.regions(scheduler, bucket_size, crop):
         count += 1
         estimated_peak = max(estimated_peak, int(region.bytes))
-        if region.records.size == 0:
-            continue
-        with acc.scope("region"):
-            grids = frame.dice(take(dice_list, region.records))
-            for array in grids.arrays.values():
-                acc.track(array, "grids")
+        if region.records.size:
+            paste(images, crop, (region.x0, region.x1, region.y0, region.y1), render_region(plan, region))
+    return images, count, estimated_peak
 
-            def sublists(prim_index, group, grids=grids):
-                counts = (grids.nu[group] * grids.nv[group]).astype(np.int64)
-                name = frame.scene.primitives[prim_index].attributes.surface
-                return iter_sublists(group, counts, costs[prim_index], acc.free, 0,
-                                     name.name if name is not None else "defaultsurface")
 
-            shaded = []
-            for batch, idx in frame.shade(grids, sublists, region.records):
-                for array in batch.arrays.values():
-                    acc.track(array, "shaded")
-                shaded.append((batch, idx))
-            del grids
-            bounds, gnu, gnv, cap = _shaded_bounds(shaded, camera, samples, region.records)
-            for part in sampling_regions(region, bounds, gnu, gnv, fbc, acc.free, 0, cap, "area"):
-                sampling_count += 1
-                if part.records.size == 0:
-                    continue
-                wanted = np.zeros(len(cap), bool)
-                wanted[part.records] = True
-                part_camera = dataclasses.replace(camera, crop_window=part.crop_window(camera.xres, camera.yres))
-                with acc.scope("sampling"):
-                    fb = Framebuffer(part_camera, frame.channels, frame.device, seed=0)
-                    for value in vars(fb).values():
-                        if hasattr(value, "ptr") and hasattr(value, "capacity"):
-                            acc.track(value, "framebuffer")
-                    t1 = time.perf_counter()
-                    for batch, idx in shaded:
-                        if wanted[idx].any():
-                            fb.add(batch)
-                    frame.add_time("sample", t1)
-                    t1 = time.perf_counter()
-                    pixels = fb.resolve()
-                    frame.add_time("resolve", t1)
-                    for key, value in getattr(fb, "stats", {}).items():
-                        if isinstance(value, (int, np.integer)):
-                            frame.counters[key] = frame.counters.get(key, 0) + int(value)
-                ys = slice(part.y0 - cy0, part.y1 - cy0)
-                xs = slice(part.x0 - cx0, part.x1 - cx0)
-                for name, values in pixels.items():
-                    if name in images:
-                        images[name][ys, xs] = values
-            del shaded
-    frame.counters.update(regions=count, sampling_regions=sampling_count, estimated_region_peak=estimated_peak,
-                          memory_budget=budget.limit_bytes, memory_reserve=budget.reserve_bytes,
-                          tracked_peak=acc.peak)
+def render_regions(frame, dice_list, displacement_bound, scheduler: str, memory_mb=None,
+                   bucket_size=None) -> dict[str, np.ndarray]:
+    """Render ``frame`` region by region (module docstring); returns the frame's images and
+    updates ``frame.counters`` (regions, estimated and tracked peaks).
+
+    Raises MemoryError subclasses (OutOfBudget, RegionTooLarge, GridTooLarge) with one-line
+    messages when the budget cannot hold even one pixel or one grid."""
+    plan = plan_regions(frame, dice_list, displacement_bound, memory_mb)
+    images, count, estimated_peak = render_rect(plan, scheduler, bucket_size)
+    plan.record_counters(count, estimated_peak)
     return images

@@ -5,8 +5,8 @@ surface of revolution) waist, eyes, six legs of two cylinders each and two cubic
 antennae (~30 primitives).  ``100 * scale`` ``ObjectInstance`` s on a jittered grid, each with
 its own transform and colour; 6 lights (ambient, 3 spotlights, 2 pointlights); ``shinymetal``
 ants and a ``wood`` ground (the 144-line corpus shader; the paper's is 132 lines).  The
-paper renders depth of field by accumulation (section 5.5); this runtime has none, so the
-focal blur is left out.
+paper renders depth of field by accumulation (section 5.5); ``make(dof=True)`` adds it
+(``DepthOfField`` focused on the middle row of ants); the default output has none.
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ def ant_object(handle: int = 1) -> str:
             '  AttributeEnd\nObjectEnd\n')
 
 
-def make(scale: float = 1.0, seed: int = 4) -> str:
+def make(scale: float = 1.0, seed: int = 4, dof: bool = False) -> str:
     rng = np.random.default_rng(seed)
     n = count(PAPER["ants"], scale)
     w, h = PAPER["resolution"]
@@ -75,6 +75,9 @@ def make(scale: float = 1.0, seed: int = 4) -> str:
     dist = 2.0 + 1.6 * depth
     cam = f"Translate 0 0 {dist:.2f}\nRotate -35 1 0 0\nTranslate 0 0 {-depth / 2:.2f}"
     ground = 1.5 * depth + 4
+    if dof:     # focus on the middle of the field (camera distance to the field's centre)
+        focus = math.hypot(dist, 0.0)
+        cam = f"DepthOfField 4 {0.08 * focus:.3f} {focus:.2f}\n" + cam
     return (header(w, h, PAPER["samples"], scale, 40, cam) + 'WorldBegin\n'
             '  LightSource "ambientlight" 1 "intensity" 0.15\n'
             f'  LightSource "spotlight" 2 "from" [{-depth:.2f} {depth:.2f} {-depth / 2:.2f}] '

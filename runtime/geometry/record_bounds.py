@@ -66,6 +66,17 @@ def record_raster_bounds(pd: PatchData, view: View,
         x1 = wp.max(x1, q[0])
         y0 = wp.min(y0, q[1])
         y1 = wp.max(y1, q[1])
+    if view.lens_r > 0.0:   # depth of field: grown by the largest circle of confusion of the box
+        za = wp.max(lo[2], view.eps)
+        zb = wp.max(hi[2], view.eps)
+        coc = view.lens_r * view.d * wp.max(wp.abs(1.0 / view.lens_zf - 1.0 / za),
+                                            wp.abs(1.0 / view.lens_zf - 1.0 / zb))
+        gx = coc * wp.abs(view.sx) + 1.0
+        gy = coc * wp.abs(view.sy) + 1.0
+        x0 = x0 - gx
+        x1 = x1 + gx
+        y0 = y0 - gy
+        y1 = y1 + gy
     out[r] = wp.vec4(x0, x1, y0, y1)
 
 
@@ -82,7 +93,7 @@ def raster_bounds(dice_list: DiceList, camera, displacement_bound=None) -> np.nd
         np.asarray(displacement_bound, np.float32).reshape(ps.n)
     device = dice_list.device
     out = wp.empty(n, dtype=wp.vec4, device=device)
-    view = make_view(camera, 0.0)
+    view = make_view(camera, 0.0, getattr(dice_list, "lens", None))
     wp.launch(record_raster_bounds, dim=n, device=device,
               inputs=[dice_list.patch_data, view, dice_list.patch, dice_list.a0, dice_list.a1,
                       dice_list.b0, dice_list.b1, wp.array(disp, dtype=wp.float32, device=device), out])

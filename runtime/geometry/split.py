@@ -82,12 +82,16 @@ class View:
     fr: float
     fb: float
     ft: float
+    lens_r: float     # thin-lens radius (camera units; 0: pinhole), depth of field
+    lens_zf: float    # focal distance
 
 
-def make_view(camera, margin_pixels: float) -> View:
+def make_view(camera, margin_pixels: float, lens: tuple[float, float] | None = None) -> View:
     """The :class:`View` of a :class:`runtime.ri.Camera` (its screen window, resolution, crop
     window, projection, near and far); the frustum is the crop window widened by
-    ``margin_pixels`` raster pixels on every side."""
+    ``margin_pixels`` raster pixels on every side.  ``lens`` = (radius, focal distance) of
+    a thin lens (depth of field, runtime.motion): the frustum is then the union of the
+    frusta seen from every lens point (see ``outside_frustum``)."""
     left, right, bottom, top = (float(v) for v in camera.screen_window)
     if right == left or top == bottom or camera.xres <= 0 or camera.yres <= 0:
         raise ValueError("camera has an empty screen window or resolution")
@@ -105,6 +109,7 @@ def make_view(camera, margin_pixels: float) -> View:
     v.fr = left + x1 * (right - left) + mx
     v.fb = top - y1 * (top - bottom) - my
     v.ft = top - y0 * (top - bottom) + my
+    v.lens_r, v.lens_zf = (0.0, 1.0) if lens is None or not v.persp else (float(lens[0]), float(lens[1]))
     return v
 
 
@@ -128,6 +133,7 @@ class DiceList:
     perspective: bool = True
     patch_data: PatchData | None = field(default=None, repr=False)    # reused by dice
     source: object = field(default=None, repr=False)                   # the PatchSet bounded
+    lens: tuple | None = None        # (radius, focal distance) the records were culled with
 
     @property
     def count(self) -> int:
@@ -162,7 +168,23 @@ def outside_plane(cx: float, cz: float, lo: wp.vec3, hi: wp.vec3, axis: int, off
 
 
 @wp.func
+def outside_side(view: View, cx: float, cz: float, lo: wp.vec3, hi: wp.vec3, axis: int):
+    """Outside one side of the lens frustum: through lens point L (|L| <= R, focus zf) the
+    side's plane ``cx p + cz z >= 0`` becomes ``cx p + cz z + |cx| R |z / zf - 1| >= 0``
+    at best; a box wholly outside both linear planes ``... +- |cx| R (z / zf - 1)`` is outside
+    for every L."""
+    k = wp.abs(cx) * view.lens_r
+    return (outside_plane(cx, cz + k / view.lens_zf, lo, hi, axis, -k)
+            and outside_plane(cx, cz - k / view.lens_zf, lo, hi, axis, k))
+
+
+@wp.func
 def outside_frustum(view: View, lo: wp.vec3, hi: wp.vec3):
+    if view.persp != 0 and view.lens_r > 0.0:
+        return (outside_side(view, view.d, -view.fl, lo, hi, 0)
+                or outside_side(view, -view.d, view.fr, lo, hi, 0)
+                or outside_side(view, view.d, -view.fb, lo, hi, 1)
+                or outside_side(view, -view.d, view.ft, lo, hi, 1))
     if view.persp != 0:     # inside: fl z <= d x <= fr z (and the same for y)
         return (outside_plane(view.d, -view.fl, lo, hi, 0, 0.0)
                 or outside_plane(-view.d, view.fr, lo, hi, 0, 0.0)
@@ -361,7 +383,8 @@ def _per_patch(values, n: int, name: str, default: float, positive: bool) -> np.
 
 def split_and_bound(ps: pt.PatchSet, camera, shading_rate, device: str | None = None,
                     max_grid: int = 31, max_splits: int = 24, displacement_bound=None,
-                    margin_pixels: float | None = None) -> DiceList:
+                    margin_pixels: float | None = None,
+                    lens: tuple[float, float] | None = None) -> DiceList:
     """Bound, cull and split every patch of ``ps`` until each piece is a grid of at most
     ``max_grid`` x ``max_grid`` micropolygons no larger than ``shading_rate`` pixels.
 
@@ -380,7 +403,7 @@ def split_and_bound(ps: pt.PatchSet, camera, shading_rate, device: str | None = 
     disp = _per_patch(displacement_bound, n, "displacement_bound", 0.0, False)
     if margin_pixels is None:
         margin_pixels = 0.5 * max(camera.filter_widths)
-    view = make_view(camera, float(margin_pixels))
+    view = make_view(camera, float(margin_pixels), lens)
     stats = {"culled": 0, "splits": 0, "eye_splits": 0, "dropped": 0, "forced": 0,
              "iterations": 0, "records": 0}
     if n == 0:
@@ -417,7 +440,7 @@ def split_and_bound(ps: pt.PatchSet, camera, shading_rate, device: str | None = 
     stats.update(culled=int(c[CULL]), splits=int(c[SPLIT_A] + c[SPLIT_B]),
                  eye_splits=int(c[EYE_SPLITS]), dropped=int(c[DROP]), forced=int(c[FORCED]))
     return DiceList(device, *_concat(pieces, device), stats=stats,
-                    perspective=bool(view.persp), patch_data=pd, source=ps)
+                    perspective=bool(view.persp), patch_data=pd, source=ps, lens=lens)
 
 
 def _concat(pieces: list[list], device: str) -> list:

@@ -153,7 +153,7 @@ class Ri(GeometryRequests):
         if len(requests) >= len(times):
             raise RibError(f"too many motion samples: MotionBegin gave {len(times)} times",
                            code=ErrorCode.BADMOTION)
-        requests.append((name, args + tuple(kwargs.items())))
+        requests.append((name, args, dict(kwargs)))
         return len(requests) == 1
 
     def _params(self, params: Mapping | None, kw: Mapping, *, what: str,
@@ -436,7 +436,6 @@ class Ri(GeometryRequests):
     @ri_request
     def Imager(self, name: str, params: Mapping | None = None, /, **kw) -> None:
         self._st().options.imager = self._shader("imager", name, params, kw)
-        self._unimplemented("Imager")
 
     @ri_request
     def Quantize(self, type: str, one: int, min: int, max: int, dither: float) -> None:

@@ -20,10 +20,15 @@ from . import geometry as g
 from .archive import resolve_archive
 from .dispatch import ri_request
 from .errors import ErrorCode, RibError
-from .state import Handle, MotionBlock, ObjectDef, TextureJob
+from .state import Handle, Motion, MotionBlock, ObjectDef, TextureJob
 
 _CSG_OPS = ("primitive", "intersection", "union", "difference")
 _MAX_ARCHIVE_DEPTH = 64
+_MOTION_TRANSFORMS = {"Translate", "Rotate", "Scale", "Skew", "ConcatTransform", "Transform",
+                      "Perspective", "Identity"}
+_MOTION_GEOMETRY = {"Sphere", "Cone", "Cylinder", "Hyperboloid", "Paraboloid", "Disk", "Torus",
+                    "Polygon", "GeneralPolygon", "PointsPolygons", "PointsGeneralPolygons",
+                    "Patch", "PatchMesh", "NuPatch", "SubdivisionMesh", "Curves", "Points"}
 
 
 def _iarr(values) -> np.ndarray:
@@ -266,15 +271,23 @@ class GeometryRequests:
 
     @ri_request
     def MotionBegin(self, times):
+        """Open a motion block: the next ``len(times)`` requests, all the same transform
+        or geometric request, are its samples (RISpec 4.2.8).  A transform block makes the
+        current transform move (transform blur), a geometric one records one primitive with
+        per-time primitive variables (deformation blur); any other request keeps its first
+        sample (warned once)."""
         st = self._st()
         t = [float(x) for x in np.asarray(times, dtype=np.float64).reshape(-1)]
         if not t:
             raise RibError("MotionBegin needs at least one time", code=ErrorCode.BADMOTION)
-        if any(b > a for a, b in zip(t[1:], t)):
+        if not all(np.isfinite(t)):
+            raise RibError("MotionBegin times must be finite", code=ErrorCode.BADMOTION)
+        if any(b >= a for a, b in zip(t[1:], t)):
             raise RibError("MotionBegin times must be increasing", code=ErrorCode.BADMOTION)
         st.motion = [tuple(t), [], self.span]
-        self._unimplemented("MotionBegin", "motion blur is off; only the first motion "
-                                           "sample is used")
+        entries = st.defining.entries if st.defining is not None else None
+        st.motion_start = (st.ctm.copy(), st.current_motion(), len(st.primitives),
+                           None if entries is None else len(entries))
 
     @ri_request
     def MotionEnd(self):
@@ -287,6 +300,78 @@ class GeometryRequests:
             raise RibError(f"motion block has {len(requests)} samples for {len(times)} times",
                            code=ErrorCode.BADMOTION)
         st.motion_blocks.append(MotionBlock(times, tuple(requests), span))
+        name = requests[0][0]
+        if len(times) < 2:
+            return
+        if name in _MOTION_TRANSFORMS:
+            self._transform_motion(times, requests)
+        elif name in _MOTION_GEOMETRY:
+            self._geometry_motion(times, requests)
+        else:
+            self._warn(f"MotionBegin: motion of {name} is not supported; its first sample is "
+                       f"used", key=("motion", name))
+
+    def _replay(self, request: tuple):
+        name, args, kwargs = request
+        return getattr(type(self), name).__wrapped__(self, *args, **kwargs)
+
+    def _transform_motion(self, times, requests) -> None:
+        """Every sample from the transform at MotionBegin (itself evaluated at each time if
+        it was moving): the current transform moves over ``times``."""
+        st = self._st()
+        start_ctm, start_motion, _, _ = st.motion_start
+        from runtime.motion.evaluate import interpolate_matrix
+        ctms = []
+        for t, request in zip(times, requests):
+            st.ctm = start_ctm.copy() if start_motion is None else \
+                interpolate_matrix(start_motion[0], start_motion[1], t)
+            st.motion_ctm = None
+            self._replay(request)
+            ctms.append(st.ctm.copy())
+        st.ctm = ctms[0]
+        st.motion_ctm = (tuple(times), tuple(ctms))
+
+    def _geometry_motion(self, times, requests) -> None:
+        """Replay each sample of a geometric request and merge them into one primitive
+        whose primitive variables move (each sample must be the same primitive: kind,
+        arguments and variable sizes; RIE_BADMOTION otherwise)."""
+        st = self._st()
+        _, _, n_prims, n_entries = st.motion_start
+        target = st.primitives if n_entries is None else st.defining.entries
+        first = n_prims if n_entries is None else n_entries
+        if len(target) != first + 1:
+            return                       # the first sample failed (already reported)
+        del target[first:]
+        samples = []
+        for request in requests:
+            self._replay(request)
+            samples.append(target.pop())
+        if n_entries is not None:
+            self._warn("MotionBegin: deformation inside ObjectBegin is not supported; the "
+                       "first sample is used", key=("motion", "object"))
+            target.append(samples[0])
+            return
+        base = samples[0]
+        for k, other in enumerate(samples[1:], 1):
+            if set(other.primvars) != set(base.primvars) or any(
+                    np.shape(other.primvars[n].values) != np.shape(base.primvars[n].values)
+                    for n in base.primvars):
+                raise RibError(f"MotionBegin: sample {k + 1} of {base.kind} has different "
+                               f"primitive variables or sizes than the first",
+                               code=ErrorCode.BADMOTION)
+            for key, value in base.args.items():
+                if not np.array_equal(np.asarray(value, dtype=object),
+                                      np.asarray(other.args[key], dtype=object)):
+                    raise RibError(f"MotionBegin: sample {k + 1} of {base.kind} changes "
+                                   f"'{key}' (only primitive variables may move)",
+                                   code=ErrorCode.BADMOTION)
+        moving = base.motion
+        xforms = None
+        if moving is not None:
+            from runtime.motion.evaluate import interpolate_matrix
+            xforms = tuple(interpolate_matrix(moving.times, moving.xforms, t) for t in times)
+        motion = Motion(tuple(times), xforms, tuple(s.primvars for s in samples))
+        target.append(replace(base, motion=motion))
 
     # -- archives and procedurals --------------------------------------------------------
     @ri_request

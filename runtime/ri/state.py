@@ -323,6 +323,7 @@ class Primitive:
     attributes: Attributes = field(repr=False)
     lights: tuple[LightSource, ...] = ()
     span: Span | None = None
+    motion: "Motion | None" = None
 
     @property
     def handedness(self) -> str:
@@ -361,6 +362,20 @@ class Scene:
         raise KeyError(handle)
 
 
+@dataclass(frozen=True, eq=False)
+class Motion:
+    """A primitive's motion over ``times`` (strictly increasing, two or more): ``xforms`` the
+    object-to-camera matrix at each time (transform blur; None: the primitive's own at every
+    time), ``primvars`` its primitive variables at each time (deformation blur: MotionBegin
+    around the primitive; None: the primitive's own).  Geometry between two times is the
+    linear interpolation of its two neighbours; before the first or after the last time it
+    is held (clamped).  :mod:`runtime.motion.evaluate` turns it into a static primitive."""
+
+    times: tuple[float, ...]
+    xforms: tuple | None = None
+    primvars: tuple | None = None
+
+
 @dataclass(frozen=True)
 class MotionBlock:
     times: tuple[float, ...]
@@ -397,6 +412,7 @@ class Block:
     ctm: np.ndarray | None = None
     options: Options | None = None
     scoped: tuple | None = None   # (lights, coordinate systems, objects) for world/frame
+    motion_ctm: tuple | None = None   # the moving transform restored with ctm
 
 
 class GraphicsState:
@@ -416,6 +432,11 @@ class GraphicsState:
         self.primitives: list[Primitive] = []
         self.motion: list | None = None      # [times, requests, span] while in MotionBegin
         self.motion_blocks: list[MotionBlock] = []
+        # A moving current transform (transform blur): (times, per-time ctm) whose first
+        # matrix is ``ctm``; concatenations apply to every time, a request that sets ``ctm``
+        # outright (Transform, Identity, CoordSysTransform) ends it.
+        self.motion_ctm: tuple | None = None
+        self.motion_start: tuple | None = None   # state at MotionBegin (api_geometry)
         self.texture_jobs: list[TextureJob] = []
         self.frame: int | None = None
         self.scenes: list[Scene] = []
@@ -435,7 +456,7 @@ class GraphicsState:
             kind, span, self.attributes if attributes else None, self.ctm.copy(),
             copy.deepcopy(self.options) if options else None,
             (dict(self.lights), dict(self.coordinate_systems), dict(self.objects))
-            if scoped else None))
+            if scoped else None, self.motion_ctm))
 
     def pop(self, kind: str) -> Block:
         """Close the innermost block, which must be a ``kind`` block (RIE_NESTING)."""
@@ -451,6 +472,7 @@ class GraphicsState:
             self.attributes = top.attributes
         if top.ctm is not None:
             self.ctm = top.ctm
+            self.motion_ctm = top.motion_ctm
         if top.options is not None:
             self.options = top.options
         if top.scoped is not None:
@@ -461,11 +483,29 @@ class GraphicsState:
     # -- transforms ---------------------------------------------------------------------
     def concat(self, m: np.ndarray) -> None:
         """RenderMan concatenation: the new transform applies first (``CTM = M @ CTM``)."""
+        moving = self.current_motion()
         self.ctm = np.asarray(m, dtype=np.float64) @ self.ctm
+        self.motion_ctm = None if moving is None else \
+            (moving[0], tuple(np.asarray(m, dtype=np.float64) @ c for c in moving[1]))
+
+    def current_motion(self) -> tuple | None:
+        """The moving transform ``(times, ctms)`` if it still describes ``ctm`` (a request
+        that set ``ctm`` directly has ended it), else None."""
+        if self.motion_ctm is None or not np.array_equal(self.motion_ctm[1][0], self.ctm):
+            return None
+        return self.motion_ctm
+
+    def motion_of(self, rel: np.ndarray | None = None) -> "Motion | None":
+        moving = self.current_motion()
+        if moving is None:
+            return None
+        rel = xf.identity() if rel is None else rel
+        return Motion(tuple(moving[0]), tuple(_frozen(rel @ c) for c in moving[1]))
 
     def set_transform(self, m: np.ndarray) -> None:
         base = self.world_to_camera if self.in_world else xf.identity()
         self.ctm = np.asarray(m, dtype=np.float64) @ base
+        self.motion_ctm = None
 
     def object_to_world(self) -> np.ndarray:
         """The current transform relative to world space (identity-based before world)."""
@@ -513,7 +553,8 @@ class GraphicsState:
             return
         self.primitives.append(Primitive(kind, args, primvars, _frozen(self.ctm),
                                          self.attributes,
-                                         self.illuminating_lights(self.attributes), span))
+                                         self.illuminating_lights(self.attributes), span,
+                                         self.motion_of()))
 
     def instance(self, handle: Handle, span: Span | None) -> None:
         """Place an object: its primitives get the transform relative to ``ObjectBegin``
@@ -534,4 +575,4 @@ class GraphicsState:
                         ustep=def_attrs.ustep, vbasis=def_attrs.vbasis,
                         vbasis_name=def_attrs.vbasis_name, vstep=def_attrs.vstep)
             self.primitives.append(Primitive(kind, args, primvars, _frozen(rel @ self.ctm),
-                                             a, lights, def_span or span))
+                                             a, lights, def_span or span, self.motion_of(rel)))

@@ -57,6 +57,7 @@ class ShadedBatch:
     sides: np.ndarray
     smooth: np.ndarray
     ids: np.ndarray | None = None
+    motion: object = None       # runtime.motion.render.MovingSamples: sample in (x, y, t, lens)
 
     def __post_init__(self) -> None:
         self.nu, self.nv, self.start = (np.asarray(a, np.int32).reshape(-1)
@@ -246,6 +247,9 @@ class Framebuffer:
         P = batch.arrays["P"]
         Ng = batch.arrays.get("Ng", P)
         r = self.region
+        if batch.motion is not None:
+            self._add_moving(batch, n, nmp, attr, Ng, mp_start, vstart, nu, flags, grid_ids)
+            return
         rast = wp.empty(n, dtype=wp.vec3, device=d)
         wp.launch(smp.project_kernel, n, inputs=[P, self.to_raster, float(r.xs), float(r.ys),
                                                  0.0, 0.0],
@@ -265,6 +269,50 @@ class Framebuffer:
                       outputs=[b_sub, b_z, b_attr, b_matte, self.zbuf, self.opaque_attr,
                                self.opaque_z, self.opaque_matte, self.overflow], device=d)
         self.micropolygons += nmp
+        self._append(b_sub, b_z, b_attr, b_matte, slots)
+
+    def _add_moving(self, batch, n, nmp, attr, Ng, mp_start, vstart, nu, flags, grid_ids) -> None:
+        """Sample a moving / defocused batch (:mod:`runtime.sampling.motion_sample`)."""
+        from . import motion_sample as ms
+        mv, d, r = batch.motion, self.device, self.region
+        slot, values = self._pattern_arrays(mv.pattern)
+        knot_t = wp.array(np.asarray(mv.knots, np.float32), dtype=wp.float32, device=d)
+        M = self.to_raster
+        lens = ms.lens_struct(mv.lens_radius, mv.focal_distance or 1.0, len(mv.knots))
+        common = [mv.P, n, knot_t, M, attr, Ng, mp_start, vstart, nu, flags, len(batch.nu), r,
+                  self.sampling, lens]
+        counts = wp.empty(nmp, dtype=wp.int32, device=d)
+        wp.launch(ms.motion_count_kernel, nmp, inputs=common + [slot, values, int(mv.only)],
+                  outputs=[counts], device=d)
+        offsets, slots = exclusive_scan(counts)
+        k = self.ncols
+        b_sub = wp.empty(max(1, slots), dtype=wp.int32, device=d)
+        b_z = wp.empty(max(1, slots), dtype=wp.float32, device=d)
+        b_matte = wp.empty(max(1, slots), dtype=wp.int32, device=d)
+        b_attr = wp.empty((max(1, slots), k), dtype=wp.float32, device=d)
+        for mode in (0, 1):
+            wp.launch(ms.motion_write_kernel, nmp,
+                      inputs=common + [slot, values, int(mv.only), mode, grid_ids, offsets, counts],
+                      outputs=[b_sub, b_z, b_attr, b_matte, self.zbuf, self.opaque_attr,
+                               self.opaque_z, self.opaque_matte, self.overflow], device=d)
+        self.micropolygons += nmp
+        self._append(b_sub, b_z, b_attr, b_matte, slots)
+
+    def _pattern_arrays(self, pattern):
+        """The per-subpixel value index and the value table of ``pattern`` (cached)."""
+        cached = getattr(self, "_pattern_cache", None)
+        if cached is not None and cached[0] is pattern:
+            return cached[1], cached[2]
+        r = self.region
+        slot = wp.array(pattern.slots(r.gx0, r.gy0, r.width, r.height), dtype=wp.int32,
+                        device=self.device)
+        values = wp.array(np.asarray(pattern.values, np.float32), dtype=wp.vec3, device=self.device)
+        self._pattern_cache = (pattern, slot, values)
+        return slot, values
+
+    def _append(self, b_sub, b_z, b_attr, b_matte, slots: int) -> None:
+        """Keep the hit slots of one batch's record buffers (flag, scan, compact)."""
+        d = self.device
         self.stats["sample_slots"] += slots
         if slots == 0:
             return

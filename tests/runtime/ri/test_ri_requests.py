@@ -321,7 +321,7 @@ def test_motion_block_records_samples_and_uses_the_first():
     np.testing.assert_allclose(s.primitives[0].object_to_camera, translate(1, 0, 0))
     (mb,) = s.motion_blocks
     assert mb.times == (0, 1) and [r[0] for r in mb.requests] == ["Translate", "Translate"]
-    assert "t.rib:2:1: warning: MotionBegin is not implemented" in out.getvalue()
+    assert "MotionBegin is not implemented" not in out.getvalue()
 
 
 def test_texture_requests_are_recorded():
