@@ -173,7 +173,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("scene", choices=NAMES)
     p.add_argument("--scale", type=float, default=0.05)
     p.add_argument("--device", default="cpu")
-    p.add_argument("--backend", default="warp", choices=("warp", "opencl"))
+    p.add_argument("--backend", default="warp", choices=("warp", "opencl", "llvm"))
     p.add_argument("--repeat", type=int, default=1)
     p.add_argument("--scheduler", default="memory", choices=("memory", "bucket", "none"))
     p.add_argument("--memory", type=float, default=None, help="device-memory budget in MB")

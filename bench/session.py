@@ -147,7 +147,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench.session", description=__doc__.splitlines()[0])
     parser.add_argument("--scale", default="small", help="small (0.02), medium (0.1), paper (1) or a number")
     parser.add_argument("--device", default="cpu")
-    parser.add_argument("--backend", default="warp", choices=("warp", "opencl"))
+    parser.add_argument("--backend", default="warp", choices=("warp", "opencl", "llvm"))
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--no-specialise", action="store_true", help="skip the specialised-parameter comparison")
     args = parser.parse_args(argv)

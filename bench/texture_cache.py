@@ -123,7 +123,7 @@ def run(backend: str = "warp", device: str = "cpu", repeat: int = 3, textures: i
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench.texture_cache", description=__doc__.splitlines()[0])
-    parser.add_argument("--backend", default="warp", choices=("warp", "opencl"))
+    parser.add_argument("--backend", default="warp", choices=("warp", "opencl", "llvm"))
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--textures", type=int, default=4)

@@ -55,7 +55,7 @@ import numpy as np
 SHADING_RATES = (4.0, 2.0, 1.0, 0.5, 0.25)
 PIXEL_SAMPLES = (1, 2, 3, 4, 6, 8)
 MAX_GRIDS = (8, 16, 31)
-BACKENDS = ("warp", "opencl")
+BACKENDS = ("warp", "opencl", "llvm")
 DERIVATIVES = ("forward", "centered")
 BASE = {"shading_rate": 1.0, "pixel_samples": 4, "max_grid": 31, "backend": "warp", "derivatives": "forward"}
 KNOBS = ("shading_rate", "pixel_samples", "max_grid", "backend", "derivatives")

@@ -35,7 +35,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--emit", choices=("ast", "ssa"),
                         help="print an intermediate form to stdout (or -o): the typed AST, or the "
                              "SSA after the optimisation pipeline")
-    parser.add_argument("--target", choices=("opencl", "warp"),
+    parser.add_argument("--target", choices=("opencl", "warp", "llvm"),
                         help="generate kernels for a backend: writes the kernel source (stdout or -o "
                              "FILE) and, with -o, a JSON sidecar FILE.json (entry points, buffers, "
                              "strings, line map, content hash)")

@@ -1,6 +1,6 @@
 """RenderAnts runtime: scene input (ri), geometry, shading, sampling, compositing, output.
 
-``runtime.render(scene_or_rib_path, backend="warp", device="cpu", output=None)`` renders one
+``runtime.render(scene_or_rib_path, backend="auto", device="cpu", output=None)`` renders one
 frame and returns a :class:`runtime.renderer.RenderResult` (``.image`` is RGBA float32);
 ``runtime.Session(scene_or_rib_path)`` keeps a scene ready for interactive re-rendering
 (:mod:`runtime.session`).

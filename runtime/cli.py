@@ -1,4 +1,4 @@
-"""``renderants scene.rib [-o out] [--backend warp|opencl] [--device cpu|cuda|cuda:N]
+"""``renderants scene.rib [-o out] [--backend warp|opencl|llvm] [--device cpu|cuda|cuda:N]
 [--progress] [--stats]``: render a RIB file.
 
 Exit status: 0 when every display was written; 1 for bad input (RIB, shader, options, files),
@@ -87,8 +87,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="renderants", description="Render a RenderMan RIB file.")
     parser.add_argument("scene", help="RIB file")
     parser.add_argument("-o", "--output", help="output image (overrides the first Display's file name)")
-    parser.add_argument("--backend", default="warp", choices=("warp", "opencl"),
-                        help="shading backend (default warp)")
+    parser.add_argument("--backend", default="auto", choices=("auto", "warp", "opencl", "llvm"),
+                        help="shading backend (default auto: llvm on the CPU, warp on CUDA)")
     parser.add_argument("--device", default=None,
                         help="cpu (default), cuda or cuda:N: where geometry, sampling and Warp shading run; "
                              "a list (cuda:0,cuda:1 or cpu,cpu) renders on several devices by work stealing")

@@ -14,7 +14,8 @@ region the memory-bounded schedulers of :mod:`runtime.scheduled` choose):
 5. sample -- jittered stochastic sampling into the framebuffer (opaque z-buffer + records);
 6. resolve -- composite, filter, exposure, and each Display written (quantized) to its file.
 
-``backend`` is "warp" (default) or "opencl"; ``device`` is a Warp device ("cpu", "cuda",
+``backend`` is "auto" (default: "llvm" when the device is the CPU, else "warp"), "llvm" (the
+llvmlite JIT, CPU only), "warp" or "opencl"; ``device`` is a Warp device ("cpu", "cuda",
 "cuda:N"; default "cpu") used by the geometry and sampling stages and by Warp shading; OpenCL
 shading uses the first OpenCL platform with a GPU, else PoCL.  Errors in the input are
 :class:`RenderError` with one line (file:line:col where known); nothing is written for a
@@ -124,7 +125,7 @@ def _aov_channels(displays, pipelines) -> list[tuple[str, int]]:
     return channels
 
 
-def render(scene_or_path, backend: str = "warp", device: str | list | None = None, output: str | None = None,
+def render(scene_or_path, backend: str = "auto", device: str | list | None = None, output: str | None = None,
            progress: bool = False, stats: bool = False, write: bool = True, scheduler: str = "memory",
            memory_mb: float | None = None, bucket_size: int | None = None,
            max_grid: int = 31, motion: str | None = None, post=None) -> RenderResult:
@@ -144,6 +145,7 @@ def render(scene_or_path, backend: str = "warp", device: str | list | None = Non
     session, several devices): :func:`prepare` (parse, convert, compile), :func:`split`,
     :func:`frame_for` and :func:`render_frame`."""
     check_options(backend, scheduler, bucket_size)
+    backend = resolve_backend(backend, device)
     if device is not None and (not isinstance(device, str) or "," in device):
         from runtime.multidevice import parse_devices, render_multidevice
         devices = parse_devices(device)      # several devices: work stealing (paper 6)
@@ -158,12 +160,23 @@ def render(scene_or_path, backend: str = "warp", device: str | list | None = Non
                         memory_mb=memory_mb, bucket_size=bucket_size, write=write, post=post)
 
 
-BACKENDS = ("warp", "opencl")
+BACKENDS = ("warp", "opencl", "llvm")
+
+
+def resolve_backend(backend: str, device=None) -> str:
+    """``backend``, with "auto" resolved: the llvm JIT backend when every device is the CPU
+    (the fastest CPU backend measured, BENCHMARKS.md "LLVM CPU backend"), else Warp."""
+    if backend != "auto":
+        return backend
+    from runtime.devices.warp_device import default_device
+    names = [device] if device is None or isinstance(device, str) else list(device)
+    names = [n.strip() for name in names for n in (name or default_device()).split(",")]
+    return "llvm" if all(n == "cpu" for n in names) else "warp"
 
 
 def check_options(backend: str, scheduler: str = "memory", bucket_size: int | None = None) -> None:
     """Raise :class:`RenderError` for an unknown backend or scheduler or a bad bucket size."""
-    if backend not in BACKENDS:
+    if backend not in BACKENDS and backend != "auto":
         raise RenderError(f'unknown backend "{backend}" (expected {" or ".join(BACKENDS)})')
     if scheduler not in ("memory", "bucket", "none"):
         raise RenderError(f'unknown scheduler "{scheduler}" (expected memory, bucket or none)')
@@ -188,7 +201,7 @@ class Prepared:
     motion: object = None        # runtime.motion.render.MotionSetup, None for a static frame
 
 
-def prepare(scene_or_path, backend: str = "warp", device: str | None = None,
+def prepare(scene_or_path, backend: str = "auto", device: str | None = None,
             progress: bool = False, output: str | None = None,
             motion: str | None = None) -> Prepared:
     """Parse (a path), convert every primitive to patches and compile every object's
@@ -201,6 +214,7 @@ def prepare(scene_or_path, backend: str = "warp", device: str | None = None,
     from runtime.shading.pipeline import pipeline_for
 
     check_options(backend)
+    backend = resolve_backend(backend, device)
     times: dict[str, float] = {}
     t0 = time.perf_counter()
     scene = _load_scene(scene_or_path)
@@ -364,7 +378,8 @@ def _texture_source(atlas, scene, backend: str, counters: dict):
         return None
     limits = scene.limits or {}
     limit = limits.get("texturememory")
-    if limit is None or atlas.resident_bytes() <= float(limit) * 1024:
+    # The llvm backend shades in host memory: a device pool would only add copies.
+    if limit is None or backend == "llvm" or atlas.resident_bytes() <= float(limit) * 1024:
         atlas.materialize()
         return atlas
     from rslc.backends.texture_cache import HOST_BYTES, TILE, TileCache

@@ -295,12 +295,13 @@ class Session:
     (one lock); edits raise ValueError naming the unknown handle, object or parameter and
     leave the session unchanged."""
 
-    def __init__(self, scene_or_path, backend: str = "warp", device: str | None = None,
+    def __init__(self, scene_or_path, backend: str = "auto", device: str | None = None,
                  scheduler: str = "memory", memory_mb: float | None = None,
                  bucket_size: int | None = None, max_grid: int = 31):
-        from runtime.renderer import check_options, prepare
+        from runtime.renderer import check_options, prepare, resolve_backend
         from runtime.shading import pipeline as pipeline_module
         check_options(backend, scheduler, bucket_size)
+        backend = resolve_backend(backend, device)
         self.backend, self.scheduler = backend, scheduler
         self.memory_mb, self.bucket_size, self.max_grid = memory_mb, bucket_size, max_grid
         self._lock = threading.RLock()

@@ -159,7 +159,7 @@ def _assemble(crop, results) -> tuple[dict, dict]:
 
 
 def render_on_ray(scene_or_path, address: str | None = "local", tiles: int | None = None,
-                  backend: str = "warp", output: str | None = None, write: bool = True,
+                  backend: str = "auto", output: str | None = None, write: bool = True,
                   scheduler: str = "memory", memory_mb: float | None = None,
                   bucket_size: int | None = None, max_grid: int = 31, max_retries: int = 3,
                   num_cpus: int | None = None, before_tile=None, motion: str | None = None, post=None):
@@ -169,7 +169,7 @@ def render_on_ray(scene_or_path, address: str | None = "local", tiles: int | Non
     by the driver, after the Imager shader and ``post`` ran on the assembled image (as
     :func:`runtime.renderer.finish_frame` does on one machine).  ``before_tile(rect)`` runs
     in the task before rendering (tests)."""
-    from runtime.renderer import _displays, _load_scene, check_options, finish_frame
+    from runtime.renderer import _displays, _load_scene, check_options, finish_frame, resolve_backend
     from runtime.schedulers import crop_rect
     check_options(backend, scheduler, bucket_size)
     ray = connect(address, num_cpus)
@@ -187,13 +187,13 @@ def render_on_ray(scene_or_path, address: str | None = "local", tiles: int | Non
     results = ray.get([task.remote(key, ref, options, rect, before_tile) for rect in screen_tiles(crop, tiles)])
     images, info = _assemble(crop, results)
     info["ray_wall_s"] = time.perf_counter() - t0
-    driver = _DriverFrame(scene, backend, info.pop("times"), info)
+    driver = _DriverFrame(scene, resolve_backend(backend, "cpu"), info.pop("times"), info)
     return finish_frame(driver, images, _displays(scene, output), write, post)
 
 
 class _DriverFrame:
     """What :func:`runtime.renderer.finish_frame` reads of a Frame, on the driver (the
-    Imager shader, if any, runs there on Warp cpu)."""
+    Imager shader, if any, runs there on the CPU)."""
 
     def __init__(self, scene, backend: str, times: dict, counters: dict) -> None:
         self.scene, self.backend, self.device = scene, backend, "cpu"
@@ -214,7 +214,7 @@ def render_frame_task(blob: bytes, options: dict, before=None):
     return result.images, stats
 
 
-def render_sequence_on_ray(scenes, address: str | None = "local", backend: str = "warp",
+def render_sequence_on_ray(scenes, address: str | None = "local", backend: str = "auto",
                            write: bool = True, scheduler: str = "memory", memory_mb: float | None = None,
                            max_retries: int = 3, num_cpus: int | None = None, before_frame=None,
                            motion: str | None = None, post=None) -> list:

@@ -115,11 +115,11 @@ def _prewarm(frames) -> None:
     seen = set()
     for frame in frames:
         load = getattr(frame.runner, "load", None)
-        if frame.backend != "warp" or load is None or frame.device in seen:
+        if frame.backend not in ("warp", "llvm") or load is None or frame.device in seen:
             continue
         seen.add(frame.device)
-        for pipeline in frame.pipelines.values():
-            load(pipeline.artifact, frame.device)
+        for pipeline in frame.pipelines.values():   # llvm: one JIT per process, no device
+            load(pipeline.artifact, frame.device) if frame.backend == "warp" else load(pipeline.artifact)
 
 
 def _merge(prepared, frames, plans, stats, regions_wall: float) -> dict:
@@ -153,7 +153,7 @@ def _merge(prepared, frames, plans, stats, regions_wall: float) -> dict:
     return counters
 
 
-def render_multidevice(scene_or_path, devices, backend: str = "warp", output: str | None = None,
+def render_multidevice(scene_or_path, devices, backend: str = "auto", output: str | None = None,
                        progress: bool = False, stats: bool = False, write: bool = True,
                        scheduler: str = "memory", memory_mb: float | None = None,
                        bucket_size: int | None = None, max_grid: int = 31, n_min: int | None = None,
@@ -167,7 +167,7 @@ def render_multidevice(scene_or_path, devices, backend: str = "warp", output: st
     run once on the assembled image; the "accumulate" motion method renders on the first
     device alone)."""
     from runtime.renderer import (RenderError, _displays, check_options, finish_frame, frame_for,
-                                  prepare, render_frame, split)
+                                  prepare, render_frame, resolve_backend, split)
     from runtime.scheduled import _empty_images, paste, plan_regions
 
     from .steal import Task, WorkStealing
@@ -176,6 +176,7 @@ def render_multidevice(scene_or_path, devices, backend: str = "warp", output: st
     if not devices:
         raise RenderError("multi-device render: no devices given")
     check_options(backend, scheduler, bucket_size)
+    backend = resolve_backend(backend, devices)
     from runtime.devices.warp_device import default_device
     try:
         devices = [default_device(d) for d in devices]

@@ -16,7 +16,8 @@ def main(argv=None) -> int:
     parser.add_argument("scene", help="RIB file")
     parser.add_argument("--port", type=int, default=8642, help="TCP port (default 8642)")
     parser.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
-    parser.add_argument("--backend", default="warp", choices=("warp", "opencl"), help="shading backend (default warp)")
+    parser.add_argument("--backend", default="auto", choices=("auto", "warp", "opencl", "llvm"),
+                        help="shading backend (default auto: llvm on the CPU, warp on CUDA)")
     parser.add_argument("--device", default=None, help="cpu (default), cuda or cuda:N")
     parser.add_argument("--no-progressive", action="store_true",
                         help="render every frame at the scene's samples (default: a 1x1-sample preview first)")

@@ -53,7 +53,7 @@ def test_flip_of_identical_is_zero_and_grows_with_difference():
 
 def test_sweep_points_vary_one_knob_from_the_base():
     pts = T.sweep_points()
-    assert len(pts) == 5 + 6 + 3 + 2 + 2
+    assert len(pts) == 5 + 6 + 3 + 3 + 2
     for knob, value, settings in pts:
         assert settings[knob] == value
         assert all(settings[k] == T.BASE[k] for k in T.KNOBS if k != knob)

@@ -242,8 +242,7 @@ def run(artifact: Artifact, inputs: dict[str, Any], batch: list[tuple[int, int]]
         if cached:
             atlas = list(textures.device_arrays(wp, device, strings))
         else:
-            atlas = [wp.array(b, dtype=wp.int32 if b.dtype == np.int32 else wp.float32, device=device)
-                     for b in buffers_for(textures, strings)]   # tex_tokens, tex_header, tex_texels
+            atlas = _resident_arrays(wp, textures, strings, device)   # tex_tokens, tex_header, tex_texels
         launch_args = [n, *layout, seed32, perm_array(device), *atlas, *buffers]
         launch = _launcher(artifact, module, launch_args, grids, device, flags)
         if cached:
@@ -262,6 +261,31 @@ def run(artifact: Artifact, inputs: dict[str, Any], batch: list[tuple[int, int]]
                 wp.synchronize_device(device)
                 timings.append(time.perf_counter() - start)
     return {name: _result(infos[("out", name)], buf.numpy(), n, grids) for name, buf in outputs.items()}
+
+
+_UPLOADED: dict[tuple, tuple] = {}   # (device, id of a host buffer) -> (weakref to it, device array)
+
+
+def _resident_arrays(wp, textures, strings, device: str) -> list:
+    """The atlas's kernel buffers on ``device``.  The packed header and texels are the same
+    host arrays until the atlas changes (TextureAtlas.pack caches them), so each is uploaded
+    once per device, not once per shading batch (a frame shades hundreds of batches); an
+    upload is dropped when its host array is freed.  The token table is small and per run."""
+    import weakref
+    out = []
+    for b in buffers_for(textures, strings):
+        dtype = wp.int32 if b.dtype == np.int32 else wp.float32
+        if b.size < 4096:      # tokens, empty atlases: cheaper to upload than to track
+            out.append(wp.array(b, dtype=dtype, device=device))
+            continue
+        key = (str(device), id(b))
+        hit = _UPLOADED.get(key)
+        if hit is None or hit[0]() is not b:
+            hit = (weakref.ref(b), wp.array(b, dtype=dtype, device=device))
+            _UPLOADED[key] = hit
+            weakref.finalize(b, _UPLOADED.pop, key, None)
+        out.append(hit[1])
+    return out
 
 
 def _cached_batch(artifact, inputs, batch, seed, device, strings, cache: TileCache, launch, header, buffers,

@@ -143,8 +143,10 @@ def test_small_texture_memory_renders_the_same_image_through_the_tile_cache(tmp_
     write_image(tmp_path / "checker.tif", checker(n=8, size=256))
     make_texture(str(tmp_path / "checker.tif"), str(tmp_path / "checker.tx"))
     text = f'Option "searchpath" "texture" ["{tmp_path}"]\n' + PLANE.format(name="checker.tx")
-    resident, _ = render_textured(monkeypatch, parse_rib_string(text))
-    cached, _ = render_textured(monkeypatch, parse_rib_string('Option "limits" "texturememory" [96]\n' + text))
+    # The device tile cache belongs to the GPU-style backends (llvm shades in host memory).
+    resident, _ = render_textured(monkeypatch, parse_rib_string(text), backend="warp")
+    cached, _ = render_textured(monkeypatch, parse_rib_string('Option "limits" "texturememory" [96]\n' + text),
+                                backend="warp")
     assert cached.stats["texture_fetches"] > 0 and cached.stats["texture_reruns"] > 0
     for name in resident.images:
         assert np.array_equal(resident.images[name], cached.images[name]), name

@@ -50,8 +50,10 @@ def textured(tmp_path_factory):
     return text, texture_bytes(atlas)
 
 
-def _render(text, memory_mb):
-    return runtime.render(parse_rib_string(text), write=False, scheduler="memory", memory_mb=memory_mb)
+def _render(text, memory_mb, backend="warp"):
+    """The device accountant and tile cache are those of a device backend (Warp)."""
+    return runtime.render(parse_rib_string(text), write=False, scheduler="memory", memory_mb=memory_mb,
+                          backend=backend)
 
 
 @pytest.fixture
@@ -94,3 +96,13 @@ def test_tile_cache_in_the_same_budget_renders_the_resident_image(textured, monk
     assert cached.stats["tracked_peak"] <= cached.stats["memory_budget"]
     for name in whole.images:
         assert np.array_equal(whole.images[name], cached.images[name]), name
+
+
+def test_llvm_backend_reads_the_resident_textures_for_the_same_image(textured):
+    """On the CPU backend the host is the device: no tile cache, the same pixels."""
+    text, _ = textured
+    limited = 'Option "limits" "texturememory" [96]\n' + text
+    cached, direct = _render(limited, 64), _render(limited, 64, backend="llvm")
+    assert cached.stats["texture_fetches"] > 0 and "texture_fetches" not in direct.stats
+    for name in cached.images:
+        assert np.array_equal(cached.images[name], direct.images[name]), name
