@@ -4,7 +4,15 @@ stage, in one Python module per artifact.
 Kernel shape (plan.py's execution model).  Every stage kernel takes, in this order::
 
     n, vgrid, gstart, gnu, gnv, seed, perm, tex_tokens, tex_header, tex_texels,
-    <one array per slot in Artifact.meta["args"]>
+    a_uf, a_ui, u_gf, u_gi, <one array per other slot in Artifact.meta["args"]>
+
+Packed buffers: every uniform input lives in ``a_uf`` (float data: floats, triples and
+matrices as 1/3/16 scalars, row-major) or ``a_ui`` (ints, bools, string tokens) at the offset
+``meta["packed"]`` gives, and every grid temporary in ``u_gf``/``u_gi`` at ``g * stride +
+offset`` (stride ``meta["packed_size"]``).  A long pipeline has hundreds of uniform inputs
+(12 lights' parameters and spaces); one array each overflowed CUDA's 32 KB kernel-parameter
+space (measured on the H100: a 617-argument character pipeline needed 35,032 bytes) and cost
+one upload each per shading batch.  Only slots some kernel reads are packed.
 
 (``perm`` is the noise permutation table, :mod:`.noiselib`; ``tex_*`` the texture atlas,
 :mod:`.texturelib`).  Thread ``i < n`` finds its grid
@@ -179,6 +187,28 @@ class Line:
 class SlotArg:
     slot: Slot
     arg: str
+    packed: tuple | None = None    # (buffer argument, offset, element width) of a packed slot
+
+
+# Packed buffers (module docstring): uniform inputs and grid temporaries share four arrays.
+PACKED_BUFFERS = {("in", False): "a_uf", ("in", True): "a_ui", ("grid", False): "u_gf", ("grid", True): "u_gi"}
+
+
+def _is_int(t: SType) -> bool:
+    return t.kind in (Kind.INT, Kind.BOOL, Kind.STRING)
+
+
+def element_width(t: SType) -> int:
+    """Scalars per element of a slot: 16 for a matrix, 3 for a triple, else 1."""
+    return {(4, 4): 16, (3,): 3}.get(_element(t), 1)
+
+
+def _element(t: SType) -> tuple:
+    if t.kind is Kind.MATRIX:
+        return (4, 4)
+    if t.kind in (Kind.POINT, Kind.VECTOR, Kind.NORMAL, Kind.COLOR):
+        return (3,)
+    return ()
 
 
 class Gen:
@@ -279,7 +309,11 @@ class Gen:
     def state(self, name: str) -> str:
         """Read a runtime state slot (uniform), registering it as an artifact input."""
         self.module.use_state(name)
-        return f"{self.slot_arg(name).arg}[0]"
+        return self.load(self.slot_arg(name), name.split(":")[-1])
+
+    def uniform(self, name: str) -> str:
+        """A local holding uniform input slot ``name`` (a space matrix, say)."""
+        return self.load(self.slot_arg(name), "m")
 
     def neighbour_array(self, v: Value) -> SlotArg | None:
         """The buffer holding every vertex's ``v`` (for derivatives); None for uniform values."""
@@ -296,9 +330,15 @@ class Gen:
     # -- loading and storing
     def load(self, sa: SlotArg, hint: str, at: str | None = None):
         """Load a slot: at ``i`` (varying), ``0`` (uniform) or the index ``at`` (a temporary:
-        ``i``, whatever its detail; a grid temporary: ``g``)."""
+        ``i``, whatever its detail; a grid temporary: ``g``).  Uniform inputs and grid
+        temporaries come from their packed buffer (module docstring)."""
         slot = sa.slot
         length = slot.type.length
+        sa = self.module.packed_arg(sa)
+        if sa.packed is not None:
+            if length is None:
+                return self._load_packed(sa, 0, hint, slot.type)
+            return [self._load_packed(sa, k, f"{hint}{k}", slot.type.element()) for k in range(length)]
         base = at or ("i" if slot.varying else "0")
         if length is None:
             return self._load_one(sa, base, hint, slot.type)
@@ -316,10 +356,47 @@ class Gen:
         self.line(f"{name} = {expr}")
         return name
 
+    def _packed_at(self, sa: SlotArg, element: int) -> str:
+        """Index of the first scalar of array element ``element`` of a packed slot: a fixed
+        offset in the uniform buffers, ``g * stride + offset`` in the per-grid ones."""
+        buffer, offset, width = sa.packed
+        offset += element * width
+        if buffer.startswith("u_"):
+            return f"g * {self.module.packed_stride(buffer)} + {offset}"
+        return str(offset)
+
+    def _load_packed(self, sa: SlotArg, element: int, hint: str, t: SType) -> str:
+        name = self.fresh(hint)
+        buffer, at = sa.packed[0], self._packed_at(sa, element)
+        width = element_width(t)
+        if width == 1:
+            expr = f"{buffer}[{at}]"
+            expr = f"({expr} != 0)" if t.kind is Kind.BOOL else expr
+        else:
+            expr = f"{wtype(t)}(" + ", ".join(f"{buffer}[{at} + {j}]" for j in range(width)) + ")"
+        self.line(f"{name} = {expr}")
+        return name
+
     def store(self, sa: SlotArg, value, t: SType, per_grid: bool = False) -> None:
         length = t.length
         values = value if isinstance(value, list) else [value]
         element = t.element()
+        sa = self.module.packed_arg(sa)
+        if sa.packed is not None:       # a grid temporary: scalar by scalar into its row
+            width = element_width(element)
+            for k, v in enumerate(values):
+                at = self._packed_at(sa, k)
+                if width == 1:
+                    expr = f"wp.where({v}, 1, 0)" if element.kind is Kind.BOOL else v
+                    self.line(f"{sa.packed[0]}[{at}] = {expr}")
+                    continue
+                local = self.fresh("pk")
+                self.line(f"{local} = {v}")
+                parts = [f"{local}[{j}]" for j in range(3)] if width == 3 else \
+                        [f"{local}[{r}, {c}]" for r in range(4) for c in range(4)]
+                for j, part in enumerate(parts):
+                    self.line(f"{sa.packed[0]}[{at} + {j}] = {part}")
+            return
         for k, v in enumerate(values):
             if per_grid:
                 index = f"g * {length} + {k}" if length else "g"
@@ -371,6 +448,8 @@ class ModuleGen:
         self.needed = needed_ops(plan.body, plan.roots)
         self.state_used: list[str] = []
         self.slot_args: dict[tuple[str, str], SlotArg] = {}
+        self.packed_size: dict[str, int] = {}
+        self.packed_slots: dict[str, list] = {}
         groups = [("in", s) for s in plan.inputs] + [("out", s) for s in plan.outputs]
         groups += [("temp", s) for s in plan.temps.values()] + [("grid", s) for s in plan.grid_temps.values()]
         groups += [("flags", Slot("loop_flags", SType(Kind.INT, U), "flags"))]
@@ -392,6 +471,26 @@ class ModuleGen:
                 out[slot] = [self.plan.strings[int(v.defining_op.attrs["value"])]
                              if v.type.kind is Kind.INT else v.defining_op.attrs["value"] for v in op.operands]
         return out
+
+    def packed_arg(self, sa: SlotArg) -> SlotArg:
+        """``sa`` with its place in a packed buffer when it is a uniform input or a grid
+        temporary (assigned at first use, so only what a kernel reads is packed)."""
+        group = "in" if not sa.slot.varying and sa.arg.startswith("a_") else \
+                "grid" if sa.arg.startswith("u_") else None
+        if group is None or sa.slot.role == "flags":
+            return sa
+        if sa.packed is None:
+            buffer = PACKED_BUFFERS[(group, _is_int(sa.slot.type))]
+            width = (sa.slot.type.length or 1) * element_width(sa.slot.type)
+            sa.packed = (buffer, self.packed_size.get(buffer, 0), element_width(sa.slot.type))
+            self.packed_size[buffer] = sa.packed[1] + width
+            self.packed_slots.setdefault(buffer, []).append([sa.slot.name, sa.packed[1], width])
+        return sa
+
+    def packed_stride(self, buffer: str) -> str:
+        """A grid buffer's row stride, known only when every kernel is written: a placeholder
+        that :meth:`generate` replaces."""
+        return f"__STRIDE_{buffer}__"
 
     def use_state(self, name: str) -> None:
         if name not in self.state_used:
@@ -493,8 +592,14 @@ class ModuleGen:
                 'wp.set_module_options({"enable_backward": False})']
         out: list[str] = list(head)
         line_map: dict[int, str] = {}
-        args = list(LAYOUT_ARGS) + [f"{self.slot_args[(group, s.name)].arg}: wp.array(dtype={dtype(s.type)})"
-                                    for group, s in self.arg_slots()]
+        arg_slots = self.arg_slots()
+        kernel_slots = [(group, s) for group, s in arg_slots if self.slot_args[(group, s.name)].packed is None
+                        and not (group == "in" and not s.varying) and group != "grid"]
+        packed = [b for b in PACKED_BUFFERS.values()]
+        args = list(LAYOUT_ARGS) + [f"{b}: wp.array(dtype={'wp.int32' if b.endswith('i') else 'float'})"
+                                    for b in packed]
+        args += [f"{self.slot_args[(group, s.name)].arg}: wp.array(dtype={dtype(s.type)})"
+                 for group, s in kernel_slots]
         names = []
         for k, g in enumerate(kernels + ([prologue] if prologue else [])):
             name = f"stage{k}" if k < len(kernels) else "prologue"
@@ -511,7 +616,8 @@ class ModuleGen:
                 if line.loc is not None:
                     line_map[len(out)] = line.loc
         source = "\n".join(out) + "\n"
-        arg_slots = self.arg_slots()
+        for buffer in ("u_gf", "u_gi"):
+            source = source.replace(self.packed_stride(buffer), str(max(1, self.packed_size.get(buffer, 0))))
         defaults = {}
         fn = plan.function
         for param in fn.params:
@@ -526,7 +632,10 @@ class ModuleGen:
             temps=[SlotInfo.of(s) for s in plan.temps.values()] + [SlotInfo.of(s) for s in plan.grid_temps.values()],
             strings=self.strings, line_map=line_map, content_hash=content_hash,
             barriers=plan.barriers,
-            meta={"args": [[group, s.name] for group, s in arg_slots], "defaults": _plain(defaults),
+            meta={"args": [["packed", b] for b in packed] + [[group, s.name] for group, s in kernel_slots],
+                  "packed": {b: self.packed_slots.get(b, []) for b in packed},
+                  "packed_size": {b: self.packed_size.get(b, 0) for b in packed},
+                  "defaults": _plain(defaults),
                   "spaces": self.space_names(),
                   "entry": fn.name, "prologue": "prologue" if prologue else None,
                   "loops": [{"first": l.first, "last": l.last, "flag": l.index} for l in plan.loops],

@@ -175,6 +175,21 @@ def _host_array(info: SlotInfo, value, n: int, strings: list[str]) -> np.ndarray
     return np.ascontiguousarray(host.astype(dtype))
 
 
+def _packed_host(artifact: Artifact, buffer: str, inputs: dict, infos: dict, n: int, grids: int,
+                 strings: list[str]) -> np.ndarray:
+    """The host array of packed buffer ``buffer``: the uniform inputs at their offsets
+    ("a_uf"/"a_ui"), or zeros for the grid temporaries' rows ("u_gf"/"u_gi", G x stride)."""
+    size = int(artifact.meta["packed_size"][buffer])
+    dtype = np.int32 if buffer.endswith("i") else np.float32
+    if buffer.startswith("u_"):
+        return np.zeros(max(1, size * grids), dtype)
+    host = np.zeros(max(1, size), dtype)
+    for name, offset, width in artifact.meta["packed"][buffer]:
+        value = inputs[name] if name in inputs else _default(artifact, name)
+        host[offset:offset + width] = _host_array(infos[("in", name)], value, n, strings).reshape(-1)[:width]
+    return host
+
+
 def _default(artifact: Artifact, name: str):
     defaults = artifact.meta.get("defaults", {})
     if name in defaults:
@@ -217,6 +232,12 @@ def run(artifact: Artifact, inputs: dict[str, Any], batch: list[tuple[int, int]]
     outputs = {}
     flags = None
     for group, name in artifact.meta["args"]:
+        if group == "packed":  # uniform inputs / grid temporaries in one buffer (codegen docstring)
+            host = _packed_host(artifact, name, inputs, infos, n, grids, strings)
+            dtype = wp.int32 if name.endswith("i") else wp.float32
+            hosts.append(host if name.startswith("a_") else None)
+            buffers.append(wp.array(host, dtype=dtype, device=device))
+            continue
         if group == "flags":  # one int per host-driven loop (plan.Loop)
             flags = wp.zeros(max(1, len(loops)), dtype=wp.int32, device=device)
             buffers.append(flags)

@@ -236,7 +236,7 @@ def _aset(g, op, a):
 
 @emitter("space")
 def _space(g, op, a):
-    return [f"{g.slot_arg(g.plan.space_slots[id(op)]).arg}[0]"]
+    return [g.uniform(g.plan.space_slots[id(op)])]
 
 
 @emitter("printf")

@@ -31,3 +31,12 @@ def test_opencl_agrees_with_warp(name):
     diff = np.abs(got - want)
     assert diff.mean() < 2e-4, diff.mean()
     assert np.mean(np.max(diff, axis=-1) > 1 / 255) < 0.005
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_llvm_cpu_matches_golden_image(name):
+    """The llvm JIT (the CPU default) compiles the same float32 shader code through LLVM:
+    measured identical to Warp cpu on every example; held to Warp's own tolerance."""
+    got = render_rgba(name, "llvm", "cpu")
+    want = load(path_of(name))
+    np.testing.assert_allclose(got, want, atol=1e-5)
