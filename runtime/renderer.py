@@ -436,11 +436,21 @@ class Frame:
         primitive's grids into shading batches (the shading scheduler); default: one batch."""
         self.sample_grids(self.dice(dice_list), fb, sublists, np.arange(dice_list.count))
 
-    def shade_groups(self, grids):
-        """Grid indices grouped by primitive (kernel inputs are uniform per primitive)."""
-        order = np.argsort(grids.prim, kind="stable")
-        cuts = np.flatnonzero(np.diff(grids.prim[order])) + 1
-        return np.split(order, cuts) if order.size else []
+    def shade_groups(self, grids, among=None):
+        """Grid indices (of ``among``, default all) grouped by primitive, in primitive order:
+        kernel inputs are uniform per primitive.  Without ``among``, on Warp, the primitives
+        sharing a compiled pipeline form one group (shaded together, see :meth:`shade`)."""
+        index = np.arange(grids.grids) if among is None else np.asarray(among)
+        prim = grids.prim[index]
+        key = prim
+        if among is None and self.backend == "warp":
+            pipeline_of, codes = {}, {}
+            for p in np.unique(prim).tolist():
+                pipeline_of[p] = codes.setdefault(self.pipelines[p].artifact.content_hash, len(codes))
+            key = np.array([pipeline_of[p] for p in prim.tolist()], np.int64)
+        order = np.lexsort((prim, key))
+        cuts = np.flatnonzero(np.diff(key[order])) + 1
+        return [index[part] for part in np.split(order, cuts)] if order.size else []
 
     def sample_grids(self, grids, fb, sublists=None, records=None) -> None:
         """Shade ``grids`` and sample them into ``fb`` (see :meth:`shade`)."""
@@ -450,43 +460,71 @@ class Frame:
             self.add_time("sample", t0)
 
     def shade(self, grids, sublists=None, records=None):
-        """Shade ``grids`` per primitive; yields ``(ShadedBatch, grid indices)`` per shading
+        """Shade ``grids``; yields ``(ShadedBatch, grid indices)`` per primitive and shading
         batch.  ``records`` (per grid) are the grids' indices in the frame's dice list, which
-        fix their micropolygon ids (depth-tie order) whatever the schedule."""
-        from runtime.sampling.framebuffer import ShadedBatch
-        from runtime.shading.bind import BindError, shading_inputs
+        fix their micropolygon ids (depth-tie order) whatever the schedule.
+
+        On Warp, the grids of every primitive sharing a compiled pipeline are shaded by one
+        launch per batch (each primitive its own row of uniform inputs and its own seed; a
+        frame of 1,900 small objects is a handful of launches, not 1,900 round trips); the
+        other backends shade per primitive.  The values are the same either way."""
         records = np.arange(grids.grids) if records is None else np.asarray(records, np.int64)
         if self.progress and self.bar is None:
             from tqdm import tqdm
             self.bar = tqdm(unit="vtx", desc="shading", leave=False)
         for group in self.shade_groups(grids):
-            prim_index = int(grids.prim[group[0]])
-            prim = self.scene.primitives[prim_index]
-            pipeline = self.pipelines[prim_index]
-            batches = sublists(prim_index, group) if sublists is not None else [group]
+            first = int(grids.prim[group[0]])
+            batches = sublists(first, group) if sublists is not None else [group]
             for batch in batches:
+                batch = np.asarray(batch)
+                pieces = self.shade_groups(grids, batch) if self.backend == "warp" else [batch]
                 t0 = time.perf_counter()
-                sub = grids.select(batch)
-                host = {name: sub.numpy(name) for name in sub.arrays}
-                try:
-                    inputs = shading_inputs(pipeline, host, prim, self.scene)
-                except BindError as error:
-                    raise RenderError(f"{prim.span}: {error}" if prim.span else str(error)) from None
-                kwargs = {"device": self.device} if self.backend == "warp" else {}
-                out = self.runner.run(pipeline.artifact, inputs, sub.batch(), seed=prim_index,
-                                      textures=self.textures, **kwargs)
-                bad = _sanitize(out, host)
-                if bad:
-                    self.counters["nonfinite_vertices"] = self.counters.get("nonfinite_vertices", 0) + bad
-                shaded = _shaded_batch(ShadedBatch, sub, host, out, prim, self.channels, self.device)
-                shaded.ids = records[batch].astype(np.int64) * MICROPOLYGON_ID_STRIDE
-                if self.motion is not None:
-                    self.motion.attach(shaded, host, out, self.device)
+                shaded = self._shade_pieces(grids, pieces, records)
                 self.add_time("shade", t0)
-                self.counters["shaded_vertices"] += sub.size
-                if self.bar is not None:
-                    self.bar.update(sub.size)
-                yield shaded, np.asarray(batch)
+                yield from shaded
+
+    def _shade_pieces(self, grids, pieces, records) -> list:
+        """Shade ``pieces`` (grid indices of one primitive each, one pipeline): one launch."""
+        from runtime.sampling.framebuffer import ShadedBatch
+        from runtime.shading.bind import BindError, shading_inputs
+        work = []
+        for piece in pieces:
+            prim_index = int(grids.prim[piece[0]])
+            prim = self.scene.primitives[prim_index]
+            sub = grids.select(piece)
+            host = {name: sub.numpy(name) for name in sub.arrays}
+            try:
+                inputs = shading_inputs(self.pipelines[prim_index], host, prim, self.scene)
+            except BindError as error:
+                raise RenderError(f"{prim.span}: {error}" if prim.span else str(error)) from None
+            work.append((piece, prim_index, prim, sub, host, inputs))
+        artifact = self.pipelines[work[0][1]].artifact
+        kwargs = {"device": self.device} if self.backend == "warp" else {}
+        merged = self.runner.merge_objects(artifact, [(w[5], w[3].batch()) for w in work]) \
+            if len(work) > 1 else None
+        if merged is not None:
+            inputs, batch, rows, grid_rows = merged
+            seeds = np.concatenate([np.full(len(w[0]), w[1], np.int64) for w in work])
+            out = self.runner.run(artifact, inputs, batch, textures=self.textures, rows=rows,
+                                  grid_rows=grid_rows, grid_seeds=seeds, **kwargs)
+            outs = self.runner.split_outputs(artifact, out, [(w[3].size, len(w[0])) for w in work])
+        else:
+            outs = [self.runner.run(self.pipelines[w[1]].artifact, w[5], w[3].batch(), seed=w[1],
+                                    textures=self.textures, **kwargs) for w in work]
+        result = []
+        for (piece, prim_index, prim, sub, host, _), out in zip(work, outs):
+            bad = _sanitize(out, host)
+            if bad:
+                self.counters["nonfinite_vertices"] = self.counters.get("nonfinite_vertices", 0) + bad
+            shaded = _shaded_batch(ShadedBatch, sub, host, out, prim, self.channels, self.device)
+            shaded.ids = records[piece].astype(np.int64) * MICROPOLYGON_ID_STRIDE
+            if self.motion is not None:
+                self.motion.attach(shaded, host, out, self.device)
+            self.counters["shaded_vertices"] += sub.size
+            if self.bar is not None:
+                self.bar.update(sub.size)
+            result.append((shaded, np.asarray(piece)))
+        return result
 
 
 def _sanitize(out: dict, host: dict) -> int:

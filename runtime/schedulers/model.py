@@ -125,12 +125,23 @@ class ShadingCost:
         as the Warp and OpenCL runners allocate it (module docstring).  ``extra_per_vertex``
         adds what the caller keeps live per shaded vertex besides the kernel buffers (e.g.
         the gathered grid copy of ``GridBatch.select``: ``vertex_bytes(primvars)``)."""
-        per_vertex, per_grid, fixed = FLOAT, 3 * FLOAT, FLOAT   # layout arrays; loop flags
+        # layout arrays (vgrid per vertex; gstart, gnu, gnv, seed, uniform row per grid); loop flags
+        per_vertex, per_grid, fixed = FLOAT, 5 * FLOAT, FLOAT
+        packed = (getattr(artifact, "meta", None) or {}).get("packed_size")
+        if packed is not None:   # Warp: uniform inputs and grid temporaries in four buffers
+            for buffer, size in packed.items():
+                if buffer.startswith("u_") and size:
+                    per_grid += FLOAT * int(size)
+                else:
+                    fixed += FLOAT * max(1, int(size))
         for group in ("inputs", "outputs", "temps"):
             for slot in getattr(artifact, group):
                 width = int(slot.width)
                 if width < 0:
                     raise ValueError(f'artifact slot "{slot.name}" has width {width}')
+                if packed is not None and ((group == "inputs" and not slot.varying)
+                                           or (group == "temps" and slot.role == "grid")):
+                    continue
                 if group == "temps":
                     if slot.role == "grid":
                         per_grid += FLOAT * width
@@ -200,10 +211,15 @@ def estimate_samples(bounds, nu, nv, pixel_samples, clip=None, method: str = "bo
     if method == "area":
         est = np.ceil(iw * xs) * np.ceil(ih * ys)
     else:
-        # a micropolygon's columns are also clamped to the region (row_span clips them)
-        across = np.floor(np.minimum(w / nu, iw) * xs + 2 * SAMPLE_EPS) + 2.0
-        down = np.floor(np.minimum(h / nv, ih) * ys + 2 * SAMPLE_EPS) + 2.0
-        est = cols * rows * across * down
+        # Subpixels across the record's clipped columns: each micropolygon at most its box
+        # + 2, and together at most the clipped width + 2 per column (row_span clips them
+        # to the region).  The sum form keeps the estimate of a clip no larger than its
+        # two halves' (a BSP split never loses samples).
+        across = np.minimum(cols * (np.floor(w / nu * xs + 2 * SAMPLE_EPS) + 2.0),
+                            np.floor(iw * xs + cols * 2 * SAMPLE_EPS) + 2.0 * cols)
+        down = np.minimum(rows * (np.floor(h / nv * ys + 2 * SAMPLE_EPS) + 2.0),
+                          np.floor(ih * ys + rows * 2 * SAMPLE_EPS) + 2.0 * rows)
+        est = across * down
     return np.where(hit, np.ceil(est), 0).astype(np.int64)
 
 

@@ -73,7 +73,10 @@ def test_constant_surface_compiles_no_light_loop(surface, lit):
     pipeline = pipeline_for(s.primitives[0], s, "warp")
     assert pipeline.light_count == 3
     body = kernel_bodies(pipeline.artifact)
-    light_reads = re.findall(r"\ba_light\d+_\w+", body)
+    # Varying light inputs are kernel arguments; uniform ones live in the packed buffers,
+    # which list only the slots some kernel reads (warp codegen docstring).
+    packed = [name for slots in pipeline.artifact.meta["packed"].values() for name, _, _ in slots]
+    light_reads = re.findall(r"\ba_light\d+_\w+", body) + [n for n in packed if n.startswith("light")]
     if lit:
         assert light_reads, "control: matte must read its lights"
     else:

@@ -3,13 +3,18 @@ stage, in one Python module per artifact.
 
 Kernel shape (plan.py's execution model).  Every stage kernel takes, in this order::
 
-    n, vgrid, gstart, gnu, gnv, seed, perm, tex_tokens, tex_header, tex_texels,
+    n, vgrid, gstart, gnu, gnv, gseed, grow, perm, tex_tokens, tex_header, tex_texels,
     a_uf, a_ui, u_gf, u_gi, <one array per other slot in Artifact.meta["args"]>
+
+(``gseed[g]`` is grid g's random seed and ``grow[g]`` its row of uniform inputs: one launch
+may shade the grids of several objects that share the pipeline, each with its own parameter
+values, spaces and seed.)
 
 Packed buffers: every uniform input lives in ``a_uf`` (float data: floats, triples and
 matrices as 1/3/16 scalars, row-major) or ``a_ui`` (ints, bools, string tokens) at the offset
 ``meta["packed"]`` gives, and every grid temporary in ``u_gf``/``u_gi`` at ``g * stride +
-offset`` (stride ``meta["packed_size"]``).  A long pipeline has hundreds of uniform inputs
+offset`` (stride ``meta["packed_size"]``); the uniform buffers hold one row per object
+(``grow[g] * stride + offset``).  A long pipeline has hundreds of uniform inputs
 (12 lights' parameters and spaces); one array each overflowed CUDA's 32 KB kernel-parameter
 space (measured on the H100: a 617-argument character pipeline needed 35,032 bytes) and cost
 one upload each per shading batch.  Only slots some kernel reads are packed.
@@ -60,7 +65,8 @@ from ..plan import KernelPlan, Slot
 
 BACKEND = "warp"
 LAYOUT_ARGS = ("n: int", "vgrid: wp.array(dtype=int)", "gstart: wp.array(dtype=int)",
-               "gnu: wp.array(dtype=int)", "gnv: wp.array(dtype=int)", "seed: int",
+               "gnu: wp.array(dtype=int)", "gnv: wp.array(dtype=int)", "gseed: wp.array(dtype=int)",
+               "grow: wp.array(dtype=int)",
                "perm: wp.array(dtype=wp.int32)",
                # the texture atlas (texture_source.TextureAtlas.buffers; texturelib.KERNEL_ARGS)
                "tex_tokens: wp.array(dtype=wp.int32)", "tex_header: wp.array(dtype=wp.int32)",
@@ -363,7 +369,7 @@ class Gen:
         offset += element * width
         if buffer.startswith("u_"):
             return f"g * {self.module.packed_stride(buffer)} + {offset}"
-        return str(offset)
+        return f"ug * {self.module.packed_stride(buffer)} + {offset}"
 
     def _load_packed(self, sa: SlotArg, element: int, hint: str, t: SType) -> str:
         name = self.fresh(hint)
@@ -508,7 +514,8 @@ class ModuleGen:
         plan = self.plan
         stage = plan.stages[index]
         g = Gen(self, index)
-        for line in ("i = wp.tid()", "if i >= n:", "    return", "g = vgrid[i]", "gs = gstart[g]",
+        for line in ("i = wp.tid()", "if i >= n:", "    return", "g = vgrid[i]", "seed = gseed[g]", "ug = grow[g]",
+                     "gs = gstart[g]",
                      "nu = gnu[g]", "nv = gnv[g]", "col = (i - gs) % nu", "row = (i - gs) // nu"):
             g.line(line)
         # inputs: the entry arguments the stage's needed ops read (and outputs that are inputs)
@@ -562,7 +569,8 @@ class ModuleGen:
         as the grid's first vertex would and stores the grid temporaries the stages read."""
         plan = self.plan
         g = Gen(self, -1)
-        for line in ("g = wp.tid()", "if g >= n:", "    return", "gs = gstart[g]", "nu = gnu[g]",
+        for line in ("g = wp.tid()", "if g >= n:", "    return", "seed = gseed[g]", "ug = grow[g]",
+                     "gs = gstart[g]", "nu = gnu[g]",
                      "nv = gnv[g]", "i = gs", "col = 0", "row = 0"):
             g.line(line)
         ops = plan.prologue.ops
@@ -616,7 +624,7 @@ class ModuleGen:
                 if line.loc is not None:
                     line_map[len(out)] = line.loc
         source = "\n".join(out) + "\n"
-        for buffer in ("u_gf", "u_gi"):
+        for buffer in PACKED_BUFFERS.values():
             source = source.replace(self.packed_stride(buffer), str(max(1, self.packed_size.get(buffer, 0))))
         defaults = {}
         fn = plan.function

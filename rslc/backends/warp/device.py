@@ -175,18 +175,67 @@ def _host_array(info: SlotInfo, value, n: int, strings: list[str]) -> np.ndarray
     return np.ascontiguousarray(host.astype(dtype))
 
 
-def _packed_host(artifact: Artifact, buffer: str, inputs: dict, infos: dict, n: int, grids: int,
+def merge_objects(artifact: Artifact, pieces: list[tuple[dict, list[tuple[int, int]]]]):
+    """One launch's arguments for several objects sharing ``artifact``: ``pieces`` lists each
+    object's ``(inputs, batch)``.  Returns ``(inputs, batch, rows, grid_rows)`` for :func:`run`
+    (varying inputs concatenated by vertex, uniform ones as one row per object), or None when
+    a varying input is not numeric (strings: shade those objects one by one)."""
+    varying = {s.name: s for s in artifact.inputs if s.varying}
+    merged: dict[str, list] = {name: [] for name in varying}
+    batch, grid_rows = [], []
+    for k, (inputs, grids) in enumerate(pieces):
+        n = sum(nu * nv for nu, nv in grids)
+        for name, info in varying.items():
+            value = inputs[name] if name in inputs else _default(artifact, name)
+            array = np.asarray(value)
+            if array.dtype.kind in "OUS":
+                return None
+            t = parse_type(info.type)
+            shape = (n,) + ((t.length,) if t.length else ()) + _element_shape(t)
+            if t.kind is Kind.MATRIX and array.shape[-1:] == (16,):
+                array = array.reshape(array.shape[:-1] + (4, 4))
+            merged[name].append(np.broadcast_to(array, shape) if array.shape != shape else array)
+        batch += list(grids)
+        grid_rows += [k] * len(grids)
+    inputs = {name: np.concatenate(parts) for name, parts in merged.items()}
+    rows = [{name: v for name, v in p.items() if name not in varying} for p, _ in pieces]
+    return inputs, batch, rows, np.asarray(grid_rows, np.int32)
+
+
+def split_outputs(artifact: Artifact, out: dict, sizes: list[tuple[int, int]]) -> list[dict]:
+    """:func:`run`'s outputs of a merged launch, back per object: ``sizes`` gives each
+    object's (vertices, grids); uniform outputs are per grid (bare for a one-grid object)."""
+    varying = {s.name: s.varying for s in artifact.outputs}
+    parts, v0, g0 = [], 0, 0
+    for nv, ng in sizes:
+        part = {}
+        for name, value in out.items():
+            if varying[name]:
+                part[name] = value[v0:v0 + nv]
+            else:
+                rows = value[g0:g0 + ng]
+                part[name] = rows[0] if ng == 1 else rows
+        parts.append(part)
+        v0, g0 = v0 + nv, g0 + ng
+    return parts
+
+
+def _packed_host(artifact: Artifact, buffer: str, rows: list[dict], infos: dict, n: int, grids: int,
                  strings: list[str]) -> np.ndarray:
-    """The host array of packed buffer ``buffer``: the uniform inputs at their offsets
-    ("a_uf"/"a_ui"), or zeros for the grid temporaries' rows ("u_gf"/"u_gi", G x stride)."""
+    """The host array of packed buffer ``buffer``: one row of uniform inputs at their offsets
+    per object ("a_uf"/"a_ui", len(rows) x stride), or zeros for the grid temporaries
+    ("u_gf"/"u_gi", G x stride)."""
     size = int(artifact.meta["packed_size"][buffer])
     dtype = np.int32 if buffer.endswith("i") else np.float32
     if buffer.startswith("u_"):
         return np.zeros(max(1, size * grids), dtype)
-    host = np.zeros(max(1, size), dtype)
-    for name, offset, width in artifact.meta["packed"][buffer]:
-        value = inputs[name] if name in inputs else _default(artifact, name)
-        host[offset:offset + width] = _host_array(infos[("in", name)], value, n, strings).reshape(-1)[:width]
+    host = np.zeros(max(1, size * len(rows)), dtype)
+    for r, values in enumerate(rows):
+        base = r * size
+        for name, offset, width in artifact.meta["packed"][buffer]:
+            value = values[name] if name in values else _default(artifact, name)
+            host[base + offset:base + offset + width] = \
+                _host_array(infos[("in", name)], value, n, strings).reshape(-1)[:width]
     return host
 
 
@@ -202,13 +251,19 @@ def _default(artifact: Artifact, name: str):
 
 def run(artifact: Artifact, inputs: dict[str, Any], batch: list[tuple[int, int]], seed: int = 0,
         device: str = "cpu", strings: list[str] | None = None, timings: list | None = None,
-        repeat: int = 0, textures: TextureAtlas | TileCache | None = None) -> dict[str, np.ndarray]:
+        repeat: int = 0, textures: TextureAtlas | TileCache | None = None,
+        rows: list[dict] | None = None, grid_rows=None, grid_seeds=None) -> dict[str, np.ndarray]:
     """Shade the grids of ``batch`` (see the module docstring); returns outputs by name.
 
     ``textures`` is the atlas the texture/environment/shadow lookups read (its names mapped to
     the run's string tokens); None: every lookup returns its "fill" option.  A
     :class:`~rslc.backends.texture_cache.TileCache` pages tiles into its fixed pool instead:
     the batch is re-run (state reset) until no lookup misses (texture_cache module doc).
+
+    Several objects in one launch: ``rows`` lists each object's uniform inputs (a dict per
+    object; default ``[inputs]``), ``grid_rows`` (G ints) names each grid's row and
+    ``grid_seeds`` (G ints) its seed (default ``seed``); varying inputs are the objects'
+    vertices concatenated in grid order, in ``inputs``.
 
     With ``timings`` (a list) and ``repeat`` > 0, the stage kernels are launched ``repeat`` more
     times on the uploaded arrays and the wall time of each launch sequence (device synchronised)
@@ -221,8 +276,14 @@ def run(artifact: Artifact, inputs: dict[str, Any], batch: list[tuple[int, int]]
     n, grids = sum(sizes), len(batch)
     starts = np.cumsum([0] + sizes[:-1]).astype(np.int32)
     vgrid = np.repeat(np.arange(grids, dtype=np.int32), sizes)
+    seed32 = int(np.uint32(seed & 0xFFFFFFFF).astype(np.int32))
+    seeds = np.full(grids, seed32, np.int32) if grid_seeds is None else \
+        np.asarray(grid_seeds, np.int64).astype(np.uint32).astype(np.int32)
+    grow = np.zeros(grids, np.int32) if grid_rows is None else np.asarray(grid_rows, np.int32)
+    rows = [inputs] if rows is None else rows
     layout = [wp.array(a, dtype=wp.int32, device=device) for a in
-              (vgrid, starts, np.array([b[0] for b in batch], np.int32), np.array([b[1] for b in batch], np.int32))]
+              (vgrid, starts, np.array([b[0] for b in batch], np.int32), np.array([b[1] for b in batch], np.int32),
+               seeds, grow)]
     infos = {(group, s.name): s for group, slots in (("in", artifact.inputs), ("out", artifact.outputs),
                                                      ("temp", artifact.temps)) for s in slots}
     infos.update({("grid", s.name): s for s in artifact.temps if s.role == "grid"})
@@ -233,7 +294,7 @@ def run(artifact: Artifact, inputs: dict[str, Any], batch: list[tuple[int, int]]
     flags = None
     for group, name in artifact.meta["args"]:
         if group == "packed":  # uniform inputs / grid temporaries in one buffer (codegen docstring)
-            host = _packed_host(artifact, name, inputs, infos, n, grids, strings)
+            host = _packed_host(artifact, name, rows, infos, n, grids, strings)
             dtype = wp.int32 if name.endswith("i") else wp.float32
             hosts.append(host if name.startswith("a_") else None)
             buffers.append(wp.array(host, dtype=dtype, device=device))
@@ -258,17 +319,16 @@ def run(artifact: Artifact, inputs: dict[str, Any], batch: list[tuple[int, int]]
             if group == "out":
                 outputs[name] = buffers[-1]
     if n:
-        seed32 = int(np.uint32(seed & 0xFFFFFFFF).astype(np.int32))
         cached = isinstance(textures, TileCache)
         if cached:
             atlas = list(textures.device_arrays(wp, device, strings))
         else:
             atlas = _resident_arrays(wp, textures, strings, device)   # tex_tokens, tex_header, tex_texels
-        launch_args = [n, *layout, seed32, perm_array(device), *atlas, *buffers]
+        launch_args = [n, *layout, perm_array(device), *atlas, *buffers]
         launch = _launcher(artifact, module, launch_args, grids, device, flags)
         if cached:
             rerun = _cached_batch(artifact, inputs, batch, seed, device, strings, textures, launch, atlas[1],
-                                  buffers, hosts, infos)
+                                  buffers, hosts, infos, (rows, grow, seeds))
             if rerun is not None:   # split or shaded resident: the halves' results
                 return rerun
         else:
@@ -310,7 +370,7 @@ def _resident_arrays(wp, textures, strings, device: str) -> list:
 
 
 def _cached_batch(artifact, inputs, batch, seed, device, strings, cache: TileCache, launch, header, buffers,
-                  hosts, infos):
+                  hosts, infos, objects):
     """Shade a batch through the tile cache (texture_cache.shade_with_cache): re-run with the
     buffers reset until no miss.  Returns None when this launch's buffers hold the result,
     else the outputs of the split halves or of the resident fallback."""
@@ -330,32 +390,37 @@ def _cached_batch(artifact, inputs, batch, seed, device, strings, cache: TileCac
     def split() -> bool:
         if len(batch) < 2:
             return False
-        result.update(_split_run(artifact, inputs, batch, seed, device, strings, cache, infos))
+        result.update(_split_run(artifact, inputs, batch, seed, device, strings, cache, infos, objects))
         return True
 
     def resident() -> None:
-        result.update(run(artifact, inputs, batch, seed, device, strings, textures=cache.atlas))
+        rows, grow, seeds = objects
+        result.update(run(artifact, inputs, batch, seed, device, strings, textures=cache.atlas,
+                          rows=rows, grid_rows=grow, grid_seeds=seeds))
 
     shade_with_cache(cache, launch_pass, header, lambda written: cache.device_update(wp, device, written),
                      split, resident)
     return result or None
 
 
-def _split_run(artifact, inputs, batch, seed, device, strings, cache, infos) -> dict:
+def _split_run(artifact, inputs, batch, seed, device, strings, cache, infos, objects) -> dict:
     """The batch shaded as two batches of half its grids each (varying inputs sliced by
     vertex); outputs concatenated (uniform ones per grid)."""
     sizes = [nu * nv for nu, nv in batch]
     n, half = sum(sizes), len(batch) // 2
     cut = sum(sizes[:half])
     parts = []
-    for lo, hi, grids in ((0, cut, batch[:half]), (cut, n, batch[half:])):
+    rows, grow, seeds = objects
+    for lo, hi, g0, g1 in ((0, cut, 0, half), (cut, n, half, len(batch))):
+        grids = batch[g0:g1]
         sub = {}
         for name, value in inputs.items():
             info = infos.get(("in", name))
             array = value if isinstance(value, np.ndarray) else None
             sliced = info is not None and info.varying and array is not None and array.ndim and array.shape[0] == n
             sub[name] = array[lo:hi] if sliced else value
-        out = run(artifact, sub, grids, seed, device, strings, textures=cache)
+        out = run(artifact, sub, grids, seed, device, strings, textures=cache, rows=rows,
+                  grid_rows=grow[g0:g1], grid_seeds=seeds[g0:g1])
         parts.append({k: (v if infos[("out", k)].varying or len(grids) > 1 else np.asarray(v)[None])
                       for k, v in out.items()})
     return {k: np.concatenate([parts[0][k], parts[1][k]]) for k in parts[0]}

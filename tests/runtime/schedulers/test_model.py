@@ -129,7 +129,7 @@ def test_shading_cost_by_slot_kind():
                    temps=[SlotInfo("t0", "v:float[4]", "temp", 4, True, False),
                           SlotInfo("g0", "u:vector", "grid", 3, False, False)], strings=[])
     cost = ShadingCost.of(art, extra_per_vertex=10)
-    assert cost == ShadingCost(4 * (3 + 3 + 4) + 4 + 10, 4 * (1 + 3) + 12, 4 * (1 + 16) + 4)
+    assert cost == ShadingCost(4 * (3 + 3 + 4) + 4 + 10, 4 * (1 + 3) + 20, 4 * (1 + 16) + 4)
     assert cost.bytes(100, 2) == 100 * cost.per_vertex + 2 * cost.per_grid + cost.fixed
 
 

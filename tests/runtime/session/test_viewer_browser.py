@@ -68,7 +68,16 @@ def _shown_after(page, viewer, edits_before: int) -> bytes:
     while viewer.version <= edits_before:
         assert time.monotonic() < deadline, "the page sent no edit"
         time.sleep(0.02)
-    frame = viewer.wait(viewer.version)
+    # A drag sends several moves: wait until no further edit arrives, then for its frame
+    # (taking the first version seen raced the later moves' frames).
+    seen = viewer.version
+    while True:
+        frame = viewer.wait(seen)
+        time.sleep(0.3)
+        if viewer.version == seen:
+            break
+        seen = viewer.version
+        assert time.monotonic() < deadline, "the edits never settled"
     page.wait_for_function("v => Number(document.getElementById('frame').dataset.loaded) >= v",
                            arg=frame["version"], timeout=120_000)
     return frame["png"]
