@@ -35,8 +35,11 @@ import numpy as np
 
 from ...ssa.types import Kind, parse_type
 from ..base import Artifact, BuildError, SlotInfo
+from ..host_buffers import default_value, host_array
+from ..host_buffers import result as _result
 from ..plan import run_stages
 from ..texture_source import TextureAtlas, buffers_for
+
 
 STATS = {"jit": 0, "disk_hits": 0, "memory_hits": 0}
 _LOADED: dict[str, "Compiled"] = {}
@@ -176,49 +179,13 @@ def clear_memory_cache() -> None:
 
 # ---------------------------------------------------------------------------------- buffers
 
-def _element_shape(t) -> tuple:
-    if t.kind is Kind.MATRIX:
-        return (4, 4)
-    if t.kind in (Kind.POINT, Kind.VECTOR, Kind.NORMAL, Kind.COLOR):
-        return (3,)
-    return ()
-
-
-def _tokens(value, strings: list[str]):
-    if isinstance(value, str):
-        if value not in strings:
-            strings.append(value)
-        return strings.index(value)
-    if isinstance(value, (tuple, list)) or (isinstance(value, np.ndarray) and value.dtype.kind in "OUS"):
-        return [_tokens(v.item() if isinstance(v, np.ndarray) else v, strings) for v in value]
-    return value
-
-
 def _host_array(info: SlotInfo, value, n: int, strings: list[str]) -> np.ndarray:
-    """An input value as the flat buffer of its slot (the Warp backend's layout)."""
-    t = parse_type(info.type)
-    elem = _element_shape(t)
-    shape = ((t.length,) if t.length else ()) + elem
-    if t.kind in (Kind.INT, Kind.STRING):
-        value = _tokens(value, strings)
-    host = np.asarray(value, dtype=np.float64)
-    if t.kind is Kind.MATRIX and host.shape[-1:] == (16,):
-        host = host.reshape(host.shape[:-1] + (4, 4))
-    if info.varying:
-        if host.shape != (n,) + shape:
-            host = np.broadcast_to(host, (n,) + shape)
-    dtype = np.int32 if t.kind in (Kind.INT, Kind.BOOL, Kind.STRING) else np.float32
-    return np.ascontiguousarray(host.astype(dtype)).reshape(-1)
+    """The slot's host buffer (host_buffers.host_array), flattened: the JIT code indexes scalars."""
+    return host_array(info, value, n, strings).reshape(-1)
 
 
 def _default(artifact: Artifact, name: str):
-    defaults = artifact.meta.get("defaults", {})
-    if name in defaults:
-        return defaults[name]
-    space = artifact.meta.get("spaces", {}).get(name)
-    if space is not None and space[0] == space[1]:
-        return np.eye(4)
-    raise KeyError(f"llvm run: no value for input '{name}'")
+    return default_value(artifact, name, "llvm")
 
 
 def _chunks(sizes: list[int], count: int) -> list[tuple[int, int]]:
@@ -324,11 +291,3 @@ def run(artifact: Artifact, inputs: dict[str, Any], batch: list[tuple[int, int]]
     return {name: _result(infos[("out", name)], buf, n, grids) for name, buf in outputs.items()}
 
 
-def _result(info: SlotInfo, data: np.ndarray, n: int, grids: int) -> np.ndarray:
-    t = parse_type(info.type)
-    elem = _element_shape(t)
-    lead = (n,) if info.varying else (grids,)
-    shape = lead + ((t.length,) if t.length else ()) + elem
-    data = data[: int(np.prod(shape))].reshape(shape)
-    data = data.astype(bool) if t.kind is Kind.BOOL else data.astype(np.float64)
-    return data[0] if not info.varying and grids == 1 else data

@@ -35,6 +35,9 @@ import numpy as np
 
 from ...ssa.types import Kind, parse_type
 from ..base import Artifact, BuildError, SlotInfo
+from ..host_buffers import default_value, host_array
+from ..host_buffers import element_shape as _element_shape
+from ..host_buffers import result as _result
 from ..plan import run_stages
 from ..texture_cache import TileCache, shade_with_cache
 from ..texture_source import TextureAtlas, buffers_for
@@ -131,48 +134,19 @@ def _build_error(artifact: Artifact, path: str, error: Exception) -> BuildError:
 
 # ---------------------------------------------------------------------------------- buffers
 
-def _element_shape(t) -> tuple:
-    if t.kind is Kind.MATRIX:
-        return (4, 4)
-    if t.kind in (Kind.POINT, Kind.VECTOR, Kind.NORMAL, Kind.COLOR):
-        return (3,)
-    return ()
+def _host_array(info: SlotInfo, value, n: int, strings: list[str]) -> np.ndarray:
+    """The slot's host buffer (host_buffers.host_array)."""
+    return host_array(info, value, n, strings)
+
+
+def _default(artifact: Artifact, name: str):
+    return default_value(artifact, name, "warp")
 
 
 def _wp_dtype(wp, t):
     if t.kind in (Kind.INT, Kind.BOOL, Kind.STRING):
         return wp.int32
     return {(): wp.float32, (3,): wp.vec3, (4, 4): wp.mat44}[_element_shape(t)]
-
-
-def _tokens(value, strings: list[str]):
-    if isinstance(value, str):
-        if value not in strings:
-            strings.append(value)
-        return strings.index(value)
-    if isinstance(value, (tuple, list)) or (isinstance(value, np.ndarray) and value.dtype.kind in "OUS"):
-        return [_tokens(v.item() if isinstance(v, np.ndarray) else v, strings) for v in value]
-    return value
-
-
-def _host_array(info: SlotInfo, value, n: int, strings: list[str]) -> np.ndarray:
-    """An input value as the flat host buffer of its slot."""
-    t = parse_type(info.type)
-    elem = _element_shape(t)
-    shape = ((t.length,) if t.length else ()) + elem
-    if t.kind in (Kind.INT, Kind.STRING):
-        value = _tokens(value, strings)
-    host = np.asarray(value, dtype=np.float64)
-    if t.kind is Kind.MATRIX and host.shape[-1:] == (16,):
-        host = host.reshape(host.shape[:-1] + (4, 4))
-    if info.varying:
-        if host.shape != (n,) + shape:
-            host = np.broadcast_to(host, (n,) + shape)
-        host = host.reshape((n * (t.length or 1),) + elem)
-    else:
-        host = host.reshape(((t.length or 1),) + elem)
-    dtype = np.int32 if t.kind in (Kind.INT, Kind.BOOL, Kind.STRING) else np.float32
-    return np.ascontiguousarray(host.astype(dtype))
 
 
 def merge_objects(artifact: Artifact, pieces: list[tuple[dict, list[tuple[int, int]]]]):
@@ -237,16 +211,6 @@ def _packed_host(artifact: Artifact, buffer: str, rows: list[dict], infos: dict,
             host[base + offset:base + offset + width] = \
                 _host_array(infos[("in", name)], value, n, strings).reshape(-1)[:width]
     return host
-
-
-def _default(artifact: Artifact, name: str):
-    defaults = artifact.meta.get("defaults", {})
-    if name in defaults:
-        return defaults[name]
-    space = artifact.meta.get("spaces", {}).get(name)
-    if space is not None and space[0] == space[1]:
-        return np.eye(4)
-    raise KeyError(f"warp run: no value for input '{name}'")
 
 
 def run(artifact: Artifact, inputs: dict[str, Any], batch: list[tuple[int, int]], seed: int = 0,
@@ -444,11 +408,3 @@ def _launcher(artifact: Artifact, module, launch_args: list, grids: int, device:
     return launch
 
 
-def _result(info: SlotInfo, data: np.ndarray, n: int, grids: int) -> np.ndarray:
-    t = parse_type(info.type)
-    elem = _element_shape(t)
-    lead = (n,) if info.varying else (grids,)
-    shape = lead + ((t.length,) if t.length else ()) + elem
-    data = data[: int(np.prod(shape))].reshape(shape)
-    data = data.astype(bool) if t.kind is Kind.BOOL else data.astype(np.float64)
-    return data[0] if not info.varying and grids == 1 else data
