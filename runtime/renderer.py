@@ -161,6 +161,7 @@ def render(scene_or_path, backend: str = "auto", device: str | list | None = Non
 
 
 BACKENDS = ("warp", "opencl", "llvm")
+BATCHING = ("warp", "llvm")   # backends that shade several objects of one pipeline per call
 
 
 def resolve_backend(backend: str, device=None) -> str:
@@ -438,12 +439,12 @@ class Frame:
 
     def shade_groups(self, grids, among=None):
         """Grid indices (of ``among``, default all) grouped by primitive, in primitive order:
-        kernel inputs are uniform per primitive.  Without ``among``, on Warp, the primitives
+        kernel inputs are uniform per primitive.  Without ``among``, on Warp and llvm, the primitives
         sharing a compiled pipeline form one group (shaded together, see :meth:`shade`)."""
         index = np.arange(grids.grids) if among is None else np.asarray(among)
         prim = grids.prim[index]
         key = prim
-        if among is None and self.backend == "warp":
+        if among is None and self.backend in BATCHING:
             pipeline_of, codes = {}, {}
             for p in np.unique(prim).tolist():
                 pipeline_of[p] = codes.setdefault(self.pipelines[p].artifact.content_hash, len(codes))
@@ -464,7 +465,7 @@ class Frame:
         batch.  ``records`` (per grid) are the grids' indices in the frame's dice list, which
         fix their micropolygon ids (depth-tie order) whatever the schedule.
 
-        On Warp, the grids of every primitive sharing a compiled pipeline are shaded by one
+        On Warp and llvm, the grids of every primitive sharing a compiled pipeline are shaded by one
         launch per batch (each primitive its own row of uniform inputs and its own seed; a
         frame of 1,900 small objects is a handful of launches, not 1,900 round trips); the
         other backends shade per primitive.  The values are the same either way."""
@@ -477,7 +478,7 @@ class Frame:
             batches = sublists(first, group) if sublists is not None else [group]
             for batch in batches:
                 batch = np.asarray(batch)
-                pieces = self.shade_groups(grids, batch) if self.backend == "warp" else [batch]
+                pieces = self.shade_groups(grids, batch) if self.backend in BATCHING else [batch]
                 t0 = time.perf_counter()
                 shaded = self._shade_pieces(grids, pieces, records)
                 self.add_time("shade", t0)

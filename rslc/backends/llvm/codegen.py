@@ -3,8 +3,12 @@ each shading a range of grids of the batch (plan.py's execution model, run on CP
 
 Function shape.  Every stage function (and ``prologue``) is::
 
-    void stageK(ptr gstart, ptr gnu, ptr gnv, ptr tex_tokens, ptr tex_header, ptr tex_texels,
-                ptr flags, ptr scratch, i32 g0, i32 g1, i32 seed, ptr <one per meta["args"] slot>...)
+    void stageK(ptr gstart, ptr gnu, ptr gnv, ptr grow, ptr gseed, ptr tex_tokens, ptr tex_header,
+                ptr tex_texels, ptr flags, ptr scratch, i32 g0, i32 g1, i32 seed,
+                ptr <one per meta["args"] slot>...)
+
+(``grow[g]``: grid g's row of uniform inputs, ``gseed[g]`` its random seed -- one call may
+shade the grids of several objects sharing the pipeline; the ``seed`` argument is unused.)
 
 with every pointer ``noalias`` (each buffer is its own allocation), so LLVM may keep values in
 registers and vectorise.  It loops over the grids ``g0 <= g < g1`` and, per grid, over rows and
@@ -12,7 +16,7 @@ columns (``i = gstart[g] + row * nu + col``, the batch layout of plan.py); the c
 the innermost, the one LLVM's loop vectoriser works on (a stage's top-level uniform loops are
 hoisted out of it, :mod:`.pieces`, so it has no inner loop there).  Per vertex it loads the
 inputs and temporaries the stage's ops read, at their first use, in the vertex body's first
-block (varying slots at ``i``, uniform ones at 0, grid temporaries at ``g``;
+block (varying slots at ``i``, uniform ones at the grid's row ``grow[g]``, grid temporaries at ``g``;
 :meth:`StageGen.val`), runs the ops and stores the temporaries later stages read and, in the last stage,
 the outputs (uniform outputs once per grid, at ``g``, by its first vertex).  Loads of uniform
 values are loop-invariant; LLVM hoists them out of the vertex loops.  ``flags[k]`` is set where
@@ -48,7 +52,7 @@ from .values import F, I, I32, PTR, VOID, Bo, Ctx, V3, F32, leaves
 
 BACKEND = "llvm"
 _TAG = re.compile(r'%"rsl(\d+)(?:\.\d+)?" =')
-LAYOUT = ("gstart", "gnu", "gnv", "tex_tokens", "tex_header", "tex_texels", "flags", "scratch")
+LAYOUT = ("gstart", "gnu", "gnv", "grow", "gseed", "tex_tokens", "tex_header", "tex_texels", "flags", "scratch")
 STATE_OPS = {"depth": ("state:near", "state:far"), "shadername": ("state:shadername",)}
 
 
@@ -135,7 +139,7 @@ class StageGen:
         name = self.module.input_of.get(v)
         if name is not None:
             slot = self.module.slots[("in", name)]
-            return self.load_slot("in", slot, vx["i"] if slot.varying else X.it(0))
+            return self.load_slot("in", slot, vx["i"] if slot.varying else self.urow)
         if v in self.loads:
             return self.load_slot("temp", plan.temps[v], vx["i"])
         if v in self.grid_loads:
@@ -202,7 +206,7 @@ class StageGen:
 
     def state(self, name: str) -> F | I:
         slot = self.module.slot(("in", name))
-        return self.load_slot("in", slot, X.it(0))
+        return self.load_slot("in", slot, self.urow)
 
     def neighbour(self, v: Value):
         """(pointer, width) of the buffer holding every vertex's ``v``; None for uniform values."""
@@ -270,6 +274,10 @@ class StageGen:
             gs = I(self.scalar_at(self.layout["gstart"], g_, I32))
             nu = I(self.scalar_at(self.layout["gnu"], g_, I32))
             nv = I(self.scalar_at(self.layout["gnv"], g_, I32))
+            # the grid's object: its row of uniform inputs and its seed (several objects
+            # sharing the pipeline in one call, device.run)
+            self.urow = I(self.scalar_at(self.layout["grow"], g_, I32))
+            self.seed = I(self.scalar_at(self.layout["gseed"], g_, I32))
             body(g_, gs, nu, nv)
             nxt = b.add(g, ir.Constant(I32, 1))
             g.add_incoming(nxt, b.block)

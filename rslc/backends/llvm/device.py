@@ -35,7 +35,7 @@ import numpy as np
 
 from ...ssa.types import Kind, parse_type
 from ..base import Artifact, BuildError, SlotInfo
-from ..host_buffers import default_value, host_array
+from ..host_buffers import default_value, host_array, merge_objects, split_outputs  # noqa: F401 (runner API)
 from ..host_buffers import result as _result
 from ..plan import run_stages
 from ..texture_source import TextureAtlas, buffers_for
@@ -219,8 +219,13 @@ def _pool(threads: int) -> ThreadPoolExecutor:
 
 def run(artifact: Artifact, inputs: dict[str, Any], batch: list[tuple[int, int]], seed: int = 0,
         textures: TextureAtlas | None = None, threads: int | None = None, strings: list[str] | None = None,
-        timings: list | None = None, repeat: int = 0, **ignored) -> dict[str, np.ndarray]:
+        timings: list | None = None, repeat: int = 0, rows: list[dict] | None = None, grid_rows=None,
+        grid_seeds=None, **ignored) -> dict[str, np.ndarray]:
     """Shade the grids of ``batch`` (module docstring); returns the outputs by name.
+
+    Several objects in one call (as the Warp runner): ``rows`` lists each object's uniform
+    inputs, ``grid_rows`` each grid's row and ``grid_seeds`` its seed (default ``seed``);
+    varying inputs are the objects' vertices concatenated, in ``inputs``.
 
     With ``timings`` (a list) and ``repeat`` > 0 the shading is repeated ``repeat`` more times
     on the same buffers and each wall time appended (no transfers to time on a CPU)."""
@@ -231,6 +236,11 @@ def run(artifact: Artifact, inputs: dict[str, Any], batch: list[tuple[int, int]]
     starts = np.cumsum([0] + sizes[:-1]).astype(np.int32)
     gnu = np.array([b[0] for b in batch], np.int32)
     gnv = np.array([b[1] for b in batch], np.int32)
+    seed32 = int(np.uint32(seed & 0xFFFFFFFF).astype(np.int32))
+    grow = np.zeros(grids, np.int32) if grid_rows is None else np.ascontiguousarray(grid_rows, np.int32)
+    gseed = np.full(grids, seed32, np.int32) if grid_seeds is None else \
+        np.asarray(grid_seeds, np.int64).astype(np.uint32).astype(np.int32)
+    rows = [inputs] if rows is None else rows
     infos = {(group, s.name): s for group, slots in (("in", artifact.inputs), ("out", artifact.outputs),
                                                      ("temp", artifact.temps)) for s in slots}
     infos.update({("grid", s.name): s for s in artifact.temps if s.role == "grid"})
@@ -239,9 +249,14 @@ def run(artifact: Artifact, inputs: dict[str, Any], batch: list[tuple[int, int]]
         info = infos[(group, name)]
         t = parse_type(info.type)
         width = (t.length or 1) * t.width
-        if group == "in":
+        if group == "in" and info.varying:
             value = inputs[name] if name in inputs else _default(artifact, name)
             buffers.append(_host_array(info, value, n, strings))
+            continue
+        if group == "in":      # one row per object (codegen: uniform inputs at grow[g])
+            buffers.append(np.concatenate([
+                _host_array(info, row[name] if name in row else _default(artifact, name), n, strings)
+                for row in rows]))
             continue
         count = width * (grids if group == "grid" or (group == "out" and not info.varying) else n)
         dtype = np.int32 if t.kind in (Kind.INT, Kind.BOOL, Kind.STRING) else np.float32
@@ -254,10 +269,9 @@ def run(artifact: Artifact, inputs: dict[str, Any], batch: list[tuple[int, int]]
         atlas = buffers_for(getattr(textures, "atlas", None), strings)
     atlas = [np.ascontiguousarray(a) for a in atlas]
     scratch = np.zeros(max(1, n * int(artifact.meta.get("scratch", 0))), np.float32)   # pieces.py
-    keep = [starts, gnu, gnv, scratch, *atlas, *buffers]
+    keep = [starts, gnu, gnv, grow, gseed, scratch, *atlas, *buffers]
     pointers = [a.ctypes.data for a in buffers]
-    head = [starts.ctypes.data, gnu.ctypes.data, gnv.ctypes.data] + [a.ctypes.data for a in atlas]
-    seed32 = int(np.uint32(seed & 0xFFFFFFFF).astype(np.int32))
+    head = [a.ctypes.data for a in (starts, gnu, gnv, grow, gseed)] + [a.ctypes.data for a in atlas]
     loops = artifact.meta.get("loops", [])
     threads = threads or os.cpu_count() or 1
     chunks = _chunks(sizes, threads * 4 if threads > 1 else 1)

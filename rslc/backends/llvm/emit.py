@@ -247,7 +247,7 @@ def _aset(g, op, a):
 @emitter("space")
 def _space(g, op, a):
     name = g.plan.space_slots[id(op)]
-    return [g.load_slot("in", g.module.slot(("in", name)), it(0))]
+    return [g.load_slot("in", g.module.slot(("in", name)), g.urow)]
 
 
 @emitter("printf")

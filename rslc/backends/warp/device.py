@@ -35,7 +35,7 @@ import numpy as np
 
 from ...ssa.types import Kind, parse_type
 from ..base import Artifact, BuildError, SlotInfo
-from ..host_buffers import default_value, host_array
+from ..host_buffers import default_value, host_array, merge_objects, split_outputs  # noqa: F401 (runner API)
 from ..host_buffers import element_shape as _element_shape
 from ..host_buffers import result as _result
 from ..plan import run_stages
@@ -147,51 +147,6 @@ def _wp_dtype(wp, t):
     if t.kind in (Kind.INT, Kind.BOOL, Kind.STRING):
         return wp.int32
     return {(): wp.float32, (3,): wp.vec3, (4, 4): wp.mat44}[_element_shape(t)]
-
-
-def merge_objects(artifact: Artifact, pieces: list[tuple[dict, list[tuple[int, int]]]]):
-    """One launch's arguments for several objects sharing ``artifact``: ``pieces`` lists each
-    object's ``(inputs, batch)``.  Returns ``(inputs, batch, rows, grid_rows)`` for :func:`run`
-    (varying inputs concatenated by vertex, uniform ones as one row per object), or None when
-    a varying input is not numeric (strings: shade those objects one by one)."""
-    varying = {s.name: s for s in artifact.inputs if s.varying}
-    merged: dict[str, list] = {name: [] for name in varying}
-    batch, grid_rows = [], []
-    for k, (inputs, grids) in enumerate(pieces):
-        n = sum(nu * nv for nu, nv in grids)
-        for name, info in varying.items():
-            value = inputs[name] if name in inputs else _default(artifact, name)
-            array = np.asarray(value)
-            if array.dtype.kind in "OUS":
-                return None
-            t = parse_type(info.type)
-            shape = (n,) + ((t.length,) if t.length else ()) + _element_shape(t)
-            if t.kind is Kind.MATRIX and array.shape[-1:] == (16,):
-                array = array.reshape(array.shape[:-1] + (4, 4))
-            merged[name].append(np.broadcast_to(array, shape) if array.shape != shape else array)
-        batch += list(grids)
-        grid_rows += [k] * len(grids)
-    inputs = {name: np.concatenate(parts) for name, parts in merged.items()}
-    rows = [{name: v for name, v in p.items() if name not in varying} for p, _ in pieces]
-    return inputs, batch, rows, np.asarray(grid_rows, np.int32)
-
-
-def split_outputs(artifact: Artifact, out: dict, sizes: list[tuple[int, int]]) -> list[dict]:
-    """:func:`run`'s outputs of a merged launch, back per object: ``sizes`` gives each
-    object's (vertices, grids); uniform outputs are per grid (bare for a one-grid object)."""
-    varying = {s.name: s.varying for s in artifact.outputs}
-    parts, v0, g0 = [], 0, 0
-    for nv, ng in sizes:
-        part = {}
-        for name, value in out.items():
-            if varying[name]:
-                part[name] = value[v0:v0 + nv]
-            else:
-                rows = value[g0:g0 + ng]
-                part[name] = rows[0] if ng == 1 else rows
-        parts.append(part)
-        v0, g0 = v0 + nv, g0 + ng
-    return parts
 
 
 def _packed_host(artifact: Artifact, buffer: str, rows: list[dict], infos: dict, n: int, grids: int,
