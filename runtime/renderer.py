@@ -374,7 +374,7 @@ def _texture_source(atlas, scene, backend: str, counters: dict):
     device tile cache of that size over it (Warp and OpenCL) (paper 5.2: out-of-core
     textures; results are identical, misses cost re-runs).  The cache reads the tiles it
     needs from the texture files (no whole level is loaded) through a host LRU of
-    ``Option "limits" "integer hosttexturememory" [KB]`` (default 65536)."""
+    ``Option "limits" "hosttexturememory" [KB]`` (default 65536)."""
     if atlas is None:
         return None
     limits = scene.limits or {}

@@ -109,6 +109,7 @@ uniform float[4] quantize; uniform float dither; uniform string filter;
 uniform integer[2] limits:bucketsize; uniform integer limits:gridsize;
 uniform integer limits:texturememory; uniform integer limits:eyesplits;
 uniform float limits:devicememory; uniform float limits:schedulerreserve;
+uniform integer limits:hosttexturememory;
 uniform string searchpath:archive; uniform string searchpath:shader;
 uniform string searchpath:texture; uniform string searchpath:display;
 uniform string searchpath:procedural; uniform string searchpath:resource;

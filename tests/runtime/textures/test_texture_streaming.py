@@ -108,7 +108,7 @@ def test_a_streamed_render_equals_the_resident_render_reading_only_requested_til
     for name in resident.images:
         assert np.array_equal(resident.images[name], streamed.images[name]), name
     # A host LRU of one 64 x 64 RGB float file tile (48 KB): re-reads, the same image.
-    tight = parse_rib_string('Option "limits" "integer hosttexturememory" [64]\n'
+    tight = parse_rib_string('Option "limits" "hosttexturememory" [64]\n'
                              'Option "limits" "texturememory" [96]\n' + text)
     again, _ = render_textured(monkeypatch, tight, backend=backend)
     assert again.stats["texture_host_evictions"] > 0
