@@ -66,38 +66,59 @@ class LoadError(ValueError):
     """A map that cannot be read (one line naming the file)."""
 
 
-def read_image(path: str) -> _Image:
-    """Every MIP level of ``path`` as float32 plus "textureformat", "wrapmodes" and the
-    shadow matrices; cached per (path, mtime, size).  Raises LoadError."""
-    import OpenImageIO as oiio
+_META_NAMES = ("textureformat", "wrapmodes", "worldtocamera", "worldtoNDC", "worldtoscreen", "fov")
+
+
+def _file_key(path: str):
+    """(absolute path, mtime_ns, size) of ``path``, the caches' key.  Raises LoadError."""
     try:
         st = os.stat(path)
     except OSError as error:
         raise LoadError(f"{path}: {error.strerror or error}") from None
-    key = (os.path.abspath(path), st.st_mtime_ns, st.st_size)
-    if key in _CACHE:
-        return _CACHE[key]
+    return os.path.abspath(path), st.st_mtime_ns, st.st_size
+
+
+def _walk_levels(path: str, per_level) -> dict:
+    """Open ``path`` with OpenImageIO and call ``per_level(image, spec, level)`` for each MIP
+    level of its first subimage; returns the metadata of level 0 (the names read_image
+    documents, plus "channelnames").  Raises LoadError."""
+    import OpenImageIO as oiio
     image = oiio.ImageInput.open(path)
     if image is None:
         raise LoadError(f"{path}: cannot read the image: {_first_line(oiio.geterror())}")
+    meta, level = {}, 0
     try:
-        levels, meta, level = [], {}, 0
         while image.seek_subimage(0, level):
             spec = image.spec()
             if level == 0:
-                for name in ("textureformat", "wrapmodes", "worldtocamera", "worldtoNDC", "worldtoscreen", "fov"):
+                for name in _META_NAMES:
                     value = spec.getattribute(name)
                     if value is not None:
                         meta[name] = value
                 meta["channelnames"] = tuple(spec.channelnames)
-            pixels = image.read_image(format="float")
-            if pixels is None:
-                raise LoadError(f"{path}: cannot read MIP level {level}: {_first_line(image.geterror())}")
-            pixels = np.asarray(pixels, dtype=np.float32).reshape(spec.height, spec.width, spec.nchannels)
-            levels.append(np.ascontiguousarray(pixels))
+            per_level(image, spec, level)
             level += 1
     finally:
         image.close()
+    return meta
+
+
+def read_image(path: str) -> _Image:
+    """Every MIP level of ``path`` as float32 plus "textureformat", "wrapmodes" and the
+    shadow matrices; cached per (path, mtime, size).  Raises LoadError."""
+    key = _file_key(path)
+    if key in _CACHE:
+        return _CACHE[key]
+    levels = []
+
+    def read(image, spec, level):
+        pixels = image.read_image(format="float")
+        if pixels is None:
+            raise LoadError(f"{path}: cannot read MIP level {level}: {_first_line(image.geterror())}")
+        pixels = np.asarray(pixels, dtype=np.float32).reshape(spec.height, spec.width, spec.nchannels)
+        levels.append(np.ascontiguousarray(pixels))
+
+    meta = _walk_levels(path, read)
     if not levels:
         raise LoadError(f"{path}: the file holds no image")
     if not _halving(levels):
@@ -124,35 +145,20 @@ _HEADERS: dict = {}         # (path, mtime_ns, size) -> _Header
 def read_header(path: str) -> _Header:
     """The MIP level shapes, tilings and metadata of ``path`` (OpenImageIO ImageInput specs:
     no pixel is read); cached per (path, mtime, size).  Raises LoadError."""
-    import OpenImageIO as oiio
-    try:
-        st = os.stat(path)
-    except OSError as error:
-        raise LoadError(f"{path}: {error.strerror or error}") from None
-    key = (os.path.abspath(path), st.st_mtime_ns, st.st_size)
+    key = _file_key(path)
     if key in _HEADERS:
         return _HEADERS[key]
-    image = oiio.ImageInput.open(path)
-    if image is None:
-        raise LoadError(f"{path}: cannot read the image: {_first_line(oiio.geterror())}")
-    try:
-        shapes, tiles, meta, level = [], [], {}, 0
-        while image.seek_subimage(0, level):
-            spec = image.spec()
-            if level == 0:
-                for name in ("textureformat", "wrapmodes", "worldtocamera", "worldtoNDC", "worldtoscreen", "fov"):
-                    value = spec.getattribute(name)
-                    if value is not None:
-                        meta[name] = value
-                meta["channelnames"] = tuple(spec.channelnames)
-            shapes.append((spec.height, spec.width, spec.nchannels))
-            tiles.append((spec.tile_width, spec.tile_height) if spec.tile_width > 0 and spec.tile_height > 0 else (0, 0))
-            level += 1
-    finally:
-        image.close()
+    shapes, tiles = [], []
+
+    def spec_only(image, spec, level):
+        shapes.append((spec.height, spec.width, spec.nchannels))
+        tiled = spec.tile_width > 0 and spec.tile_height > 0
+        tiles.append((spec.tile_width, spec.tile_height) if tiled else (0, 0))
+
+    meta = _walk_levels(path, spec_only)
     if not shapes:
         raise LoadError(f"{path}: the file holds no image")
-    result = _Header(os.path.abspath(path), shapes, tiles, meta, (st.st_mtime_ns, st.st_size))
+    result = _Header(key[0], shapes, tiles, meta, key[1:])
     _HEADERS[key] = result
     return result
 
