@@ -27,8 +27,9 @@ from __future__ import annotations
 from runtime.devices.warp_device import init
 
 from .jitter import Region, jitter
-from .sample import (FLAG_MATTE, FLAG_ONE_SIDED, FLAG_SMOOTH, STATUS_CULLED, STATUS_OPAQUE,
-                     STATUS_TRANSPARENT, Sampling, corners, find_grid, shade_value, triangle_hit)
+from .sample import (FLAG_MATTE, FLAG_SMOOTH, STATUS_CULLED, STATUS_OPAQUE,
+                     STATUS_TRANSPARENT, Sampling, corners, depth_side_opacity, find_grid, shade_value,
+                     triangle_hit)
 
 wp = init()
 
@@ -87,7 +88,6 @@ def classify_moving(v: wp.vec4i, flags: wp.int32, Pm: wp.array(dtype=wp.vec3), n
                     Ng: wp.array(dtype=wp.vec3), sp: Sampling, lens: Lens) -> wp.int32:
     zmin = float(_BIG)
     zmax = -float(_BIG)
-    opaque = int(1)
     for m in range(lens.knots):
         for k in range(4):
             p = Pm[m * n + v[k]]
@@ -96,23 +96,8 @@ def classify_moving(v: wp.vec4i, flags: wp.int32, Pm: wp.array(dtype=wp.vec3), n
                 return STATUS_CULLED
             zmin = wp.min(zmin, p[2])
             zmax = wp.max(zmax, p[2])
-    for k in range(4):
-        for c in range(3):
-            if attr[v[k], 3 + c] < 1.0:
-                opaque = 0
-    if zmax < sp.near or zmin > sp.far:
-        return STATUS_CULLED
-    if (flags & FLAG_ONE_SIDED) != 0:
-        nn = Ng[v[0]] + Ng[v[1]] + Ng[v[2]] + Ng[v[3]]
-        if sp.perspective != 0:
-            centre = Pm[v[0]] + Pm[v[1]] + Pm[v[2]] + Pm[v[3]]
-            if wp.dot(nn, centre) > 0.0:
-                return STATUS_CULLED
-        elif nn[2] > 0.0:
-            return STATUS_CULLED
-    if opaque == 1:
-        return STATUS_OPAQUE
-    return STATUS_TRANSPARENT
+    # facing and opacity at shutter open (the first knot's positions, Pm[0:n])
+    return depth_side_opacity(v, flags, zmin, zmax, Pm, attr, Ng, sp)
 
 
 @wp.func

@@ -111,24 +111,12 @@ def corners(m: wp.int32, g: wp.int32, mp_start: wp.array(dtype=wp.int32),
 
 
 @wp.func
-def classify(v: wp.vec4i, flags: wp.int32, rast: wp.array(dtype=wp.vec3),
-             P: wp.array(dtype=wp.vec3), attr: wp.array2d(dtype=wp.float32),
-             Ng: wp.array(dtype=wp.vec3), sp: Sampling) -> wp.int32:
-    """STATUS_CULLED (behind the eye, NaN, wholly outside [near, far], back-facing with
-    Sides 1), STATUS_OPAQUE (every vertex Oi >= 1) or STATUS_TRANSPARENT."""
-    zmin = float(_BIG)
-    zmax = -float(_BIG)
-    opaque = int(1)
-    for k in range(4):
-        q = rast[v[k]]
-        if not (q[2] > 0.0) or q[0] != q[0] or q[1] != q[1]:
-            return STATUS_CULLED
-        z = P[v[k]][2]
-        zmin = wp.min(zmin, z)
-        zmax = wp.max(zmax, z)
-        for c in range(3):
-            if attr[v[k], 3 + c] < 1.0:
-                opaque = 0
+def depth_side_opacity(v: wp.vec4i, flags: wp.int32, zmin: wp.float32, zmax: wp.float32,
+                       P: wp.array(dtype=wp.vec3), attr: wp.array2d(dtype=wp.float32),
+                       Ng: wp.array(dtype=wp.vec3), sp: Sampling) -> wp.int32:
+    """The status of a micropolygon whose corners project (see :func:`classify`): culled when
+    its depth range [zmin, zmax] misses [near, far] or it faces away with Sides 1 (normal sum
+    against the corner sum of ``P``), else opaque or transparent by its corners' Oi."""
     if zmax < sp.near or zmin > sp.far:
         return STATUS_CULLED
     if (flags & FLAG_ONE_SIDED) != 0:
@@ -139,9 +127,29 @@ def classify(v: wp.vec4i, flags: wp.int32, rast: wp.array(dtype=wp.vec3),
                 return STATUS_CULLED
         elif n[2] > 0.0:
             return STATUS_CULLED
-    if opaque == 1:
-        return STATUS_OPAQUE
-    return STATUS_TRANSPARENT
+    for k in range(4):
+        for c in range(3):
+            if attr[v[k], 3 + c] < 1.0:
+                return STATUS_TRANSPARENT
+    return STATUS_OPAQUE
+
+
+@wp.func
+def classify(v: wp.vec4i, flags: wp.int32, rast: wp.array(dtype=wp.vec3),
+             P: wp.array(dtype=wp.vec3), attr: wp.array2d(dtype=wp.float32),
+             Ng: wp.array(dtype=wp.vec3), sp: Sampling) -> wp.int32:
+    """STATUS_CULLED (behind the eye, NaN, wholly outside [near, far], back-facing with
+    Sides 1), STATUS_OPAQUE (every vertex Oi >= 1) or STATUS_TRANSPARENT."""
+    zmin = float(_BIG)
+    zmax = -float(_BIG)
+    for k in range(4):
+        q = rast[v[k]]
+        if not (q[2] > 0.0) or q[0] != q[0] or q[1] != q[1]:
+            return STATUS_CULLED
+        z = P[v[k]][2]
+        zmin = wp.min(zmin, z)
+        zmax = wp.max(zmax, z)
+    return depth_side_opacity(v, flags, zmin, zmax, P, attr, Ng, sp)
 
 
 @wp.func
