@@ -277,41 +277,16 @@ def tex_environment_request(header: wp.array(dtype=wp.int32), table: int, c: vec
     """(s, t, footprint in level-0 texels, valid) of environment() (RISpec lat-long)."""
     w = float(header[table + 1])
     h = float(header[table + 2])
-    d = wp.vec3(0.0)
-    angle = float(0.0)
-    ok = bool(True)
-    if nc == 3:
-        d = wp.vec3(c[0], c[1], c[2])
-        length = tex_norm(c[0], c[1], c[2])
-        du = float(0.0)
-        dv = float(0.0)
-        if nfp >= 6:
-            du = tex_norm(fp[0], fp[1], fp[2])
-            dv = tex_norm(fp[3], fp[4], fp[5])
-        angle = wp.max(du, dv) / length
-        ok = length > 0.0
-    else:
-        u = vec12(0.0)
-        for k in range(4):
-            length = tex_norm(c[3 * k], c[3 * k + 1], c[3 * k + 2])
-            ok = ok and length > 0.0
-            for a in range(3):
-                u[3 * k + a] = c[3 * k + a] / length
-            d = d + wp.vec3(u[3 * k], u[3 * k + 1], u[3 * k + 2])
-        angle = wp.max(tex_norm(u[0] - u[6], u[1] - u[7], u[2] - u[8]), tex_norm(u[3] - u[9], u[4] - u[10], u[5] - u[11]))
-        ok = ok and tex_norm(d[0], d[1], d[2]) > 0.0
-    ok = ok and wp.isfinite(d[0]) and wp.isfinite(d[1]) and wp.isfinite(d[2])
+    u = tex_environment_direction(c, nc, fp, nfp)   # unit direction, footprint angle (-1: invalid)
+    ok = u[3] >= 0.0
+    angle = wp.max(u[3], 0.0)
     s = float(0.0)
     t = float(0.0)
     if ok:
-        length = tex_norm(d[0], d[1], d[2])
-        ux = d[0] / length
-        uy = d[1] / length
-        uz = d[2] / length
-        s = wp.atan2(uy, ux) / TWO_PI
+        s = wp.atan2(u[1], u[0]) / TWO_PI
         if s < 0.0:
             s = s + 1.0
-        t = 0.5 - wp.atan2(uz, wp.sqrt(ux * ux + uy * uy)) / PI
+        t = 0.5 - wp.atan2(u[2], wp.sqrt(u[0] * u[0] + u[1] * u[1])) / PI
     fs = angle * o[OPT_SWIDTH] * w / TWO_PI
     ft = angle * o[OPT_TWIDTH] * h / PI
     f = wp.where(fs > ft, fs, ft) + wp.max(o[OPT_SBLUR] * w, o[OPT_TBLUR] * h)
