@@ -258,11 +258,7 @@ class Framebuffer:
         counts = wp.empty(nmp, dtype=wp.int32, device=d)
         wp.launch(smp.count_kernel, nmp, inputs=common, outputs=[counts], device=d)
         offsets, slots = exclusive_scan(counts)
-        k = self.ncols
-        b_sub = wp.empty(max(1, slots), dtype=wp.int32, device=d)
-        b_z = wp.empty(max(1, slots), dtype=wp.float32, device=d)
-        b_matte = wp.empty(max(1, slots), dtype=wp.int32, device=d)
-        b_attr = wp.empty((max(1, slots), k), dtype=wp.float32, device=d)
+        b_sub, b_z, b_attr, b_matte = self._record_buffers(slots)
         for mode in (0, 1):
             wp.launch(smp.write_kernel, nmp,
                       inputs=common + [mode, grid_ids, offsets, counts],
@@ -270,6 +266,13 @@ class Framebuffer:
                                self.opaque_z, self.opaque_matte, self.overflow], device=d)
         self.micropolygons += nmp
         self._append(b_sub, b_z, b_attr, b_matte, slots)
+
+    def _record_buffers(self, slots: int):
+        """Sample-record arrays for ``slots`` records (subpixel, depth, attributes, matte),
+        written by the sampling kernels' second pass."""
+        d, n = self.device, max(1, slots)
+        return (wp.empty(n, dtype=wp.int32, device=d), wp.empty(n, dtype=wp.float32, device=d),
+                wp.empty((n, self.ncols), dtype=wp.float32, device=d), wp.empty(n, dtype=wp.int32, device=d))
 
     def _add_moving(self, batch, n, nmp, attr, Ng, mp_start, vstart, nu, flags, grid_ids) -> None:
         """Sample a moving / defocused batch (:mod:`runtime.sampling.motion_sample`)."""
@@ -285,11 +288,7 @@ class Framebuffer:
         wp.launch(ms.motion_count_kernel, nmp, inputs=common + [slot, values, int(mv.only)],
                   outputs=[counts], device=d)
         offsets, slots = exclusive_scan(counts)
-        k = self.ncols
-        b_sub = wp.empty(max(1, slots), dtype=wp.int32, device=d)
-        b_z = wp.empty(max(1, slots), dtype=wp.float32, device=d)
-        b_matte = wp.empty(max(1, slots), dtype=wp.int32, device=d)
-        b_attr = wp.empty((max(1, slots), k), dtype=wp.float32, device=d)
+        b_sub, b_z, b_attr, b_matte = self._record_buffers(slots)
         for mode in (0, 1):
             wp.launch(ms.motion_write_kernel, nmp,
                       inputs=common + [slot, values, int(mv.only), mode, grid_ids, offsets, counts],
