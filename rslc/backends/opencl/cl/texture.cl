@@ -209,40 +209,19 @@ RSL_FN int rsl_tex_texture_request(rsl_texmap m, __global int* header, const flo
     return isfinite(*s) && isfinite(*t);
 }
 
+RSL_FN int rsl_tex_environment_direction(const float* c, int nc, const float* fp, int nfp, float* u,
+                                         float* angle);
+
 /* s, t and the footprint of environment() (lat-long, RISpec convention); returns validity. */
 RSL_FN int rsl_tex_environment_request(rsl_texmap m, __global int* header, const float* c, int nc,
                                        const float* fp, int nfp, const float* o, float* s, float* t, float* f)
 {
     __global const int* lv = header + m.table;
-    float dx, dy, dz, angle;
-    int ok;
-    if (nc == 3) {
-        dx = c[0]; dy = c[1]; dz = c[2];
-        float length = rsl_tex_norm(dx, dy, dz);
-        float du = nfp >= 6 ? rsl_tex_norm(fp[0], fp[1], fp[2]) : 0.0f;
-        float dv = nfp >= 6 ? rsl_tex_norm(fp[3], fp[4], fp[5]) : 0.0f;
-        angle = fmax(du, dv) / length;
-        ok = length > 0.0f;
-    } else {
-        float u[12];
-        ok = 1;
-        dx = dy = dz = 0.0f;
-        for (int k = 0; k < 4; ++k) {
-            float length = rsl_tex_norm(c[3 * k], c[3 * k + 1], c[3 * k + 2]);
-            ok = ok && length > 0.0f;
-            for (int a = 0; a < 3; ++a) u[3 * k + a] = c[3 * k + a] / length;
-            dx += u[3 * k]; dy += u[3 * k + 1]; dz += u[3 * k + 2];
-        }
-        angle = fmax(rsl_tex_norm(u[0] - u[6], u[1] - u[7], u[2] - u[8]),
-                     rsl_tex_norm(u[3] - u[9], u[4] - u[10], u[5] - u[11]));
-        ok = ok && rsl_tex_norm(dx, dy, dz) > 0.0f;
-    }
-    ok = ok && isfinite(dx) && isfinite(dy) && isfinite(dz);
-    float length = ok ? rsl_tex_norm(dx, dy, dz) : 1.0f;
-    float ux = dx / length, uy = dy / length, uz = dz / length;
-    float ss = atan2(uy, ux) / (2.0f * M_PI_F);
+    float u[3], angle;
+    int ok = rsl_tex_environment_direction(c, nc, fp, nfp, u, &angle);
+    float ss = atan2(u[1], u[0]) / (2.0f * M_PI_F);
     *s = ok ? (ss < 0.0f ? ss + 1.0f : ss) : 0.0f;
-    *t = ok ? 0.5f - atan2(uz, hypot(ux, uy)) / M_PI_F : 0.0f;
+    *t = ok ? 0.5f - atan2(u[2], hypot(u[0], u[1])) / M_PI_F : 0.0f;
     float fs = angle * o[RSL_TEXOPT_SWIDTH] * (float)lv[1] / (2.0f * M_PI_F);
     float ft = angle * o[RSL_TEXOPT_TWIDTH] * (float)lv[2] / M_PI_F;
     *f = (fs > ft ? fs : ft) + fmax(o[RSL_TEXOPT_SBLUR] * (float)lv[1], o[RSL_TEXOPT_TBLUR] * (float)lv[2]);
